@@ -1,0 +1,3 @@
+add_subdirectory(vision)
+add_subdirectory(pipeline)
+add_subdirectory(app)

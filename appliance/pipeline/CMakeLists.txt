@@ -1,0 +1,3 @@
+bodybooth_library(bodybooth_pipeline
+  SOURCES process_capture.cpp
+  DEPS bodybooth_vision bodybooth_scan bodybooth_log)

@@ -1,0 +1,229 @@
+#include "appliance/pipeline/process_capture.hpp"
+
+#include <chrono>
+#include <ctime>
+#include <opencv2/imgcodecs.hpp>
+#include <system_error>
+
+#include "appliance/vision/overlay.hpp"
+#include "common/log/log.hpp"
+#include "common/scan/scan_dir.hpp"
+
+namespace bodybooth::pipeline {
+namespace fs = std::filesystem;
+using scan::ViewId;
+
+namespace {
+
+std::string viewLabel(ViewId v) {
+  switch (v) {
+    case ViewId::Front: return "front view";
+    case ViewId::Side: return "side view";
+    case ViewId::Joint: return "joint view";
+    case ViewId::ArmsSide: return "arms-side view";
+  }
+  return "view";
+}
+
+const char* captureFileName(ViewId v) {
+  switch (v) {
+    case ViewId::Front: return "tpose_front.jpg";
+    case ViewId::Side: return "tpose_side.jpg";
+    case ViewId::Joint: return "joint_front.jpg";
+    case ViewId::ArmsSide: return "armsside_front.jpg";
+  }
+  return "";
+}
+
+cv::Mat loadImage(const fs::path& path, const std::string& label,
+                  std::vector<scan::StepError>& errors) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    errors.push_back({label + ": load", "missing image " + path.string()});
+    return {};
+  }
+  cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (image.empty()) {
+    errors.push_back({label + ": load", "cannot decode " + path.string() + " as an image"});
+  }
+  return image;
+}
+
+std::string utcNow() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+struct ViewOutcome {
+  std::optional<vision::Silhouette> silhouette;
+  vision::ViewAnalysis analysis;
+};
+
+}  // namespace
+
+void PipelineOptions::check() const {
+  segmentation.check();
+  silhouette.check();
+  joints.check();
+}
+
+fs::path captureImagePath(const fs::path& capture_dir, ViewId view) {
+  return capture_dir / "images" / captureFileName(view);
+}
+
+CaptureImages loadCapture(const fs::path& capture_dir, std::vector<scan::StepError>& errors) {
+  CaptureImages c;
+  c.background_front =
+      loadImage(capture_dir / "images" / "background_front.jpg", "front background", errors);
+  c.background_side =
+      loadImage(capture_dir / "images" / "background_side.jpg", "side background", errors);
+  for (const ViewId v : scan::kAllViews) {
+    c.views[v] = loadImage(captureImagePath(capture_dir, v), viewLabel(v), errors);
+  }
+  return c;
+}
+
+scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_dir,
+                              const PipelineOptions& options,
+                              std::vector<scan::StepError> load_errors) {
+  options.check();
+  fs::create_directories(out_dir);
+  scan::Manifest manifest;
+  manifest.scan_id = scan::newScanId();
+  manifest.created_utc = utcNow();
+  manifest.errors = std::move(load_errors);
+
+  std::map<ViewId, ViewOutcome> outcomes;
+  auto fail = [&](ViewId v, const std::string& step, const std::string& reason) {
+    manifest.errors.push_back({viewLabel(v) + ": " + step, reason});
+    manifest.views[v].error = manifest.errors.back();
+  };
+
+  // Segmentation of every view that has its images.
+  for (const ViewId v : scan::kAllViews) {
+    scan::View& record = manifest.views[v];
+    record.camera = std::string(scan::cameraOf(v));
+    const cv::Mat& image = capture.views.at(v);
+    const cv::Mat& plate = v == ViewId::Side ? capture.background_side : capture.background_front;
+    if (!image.empty()) {
+      record.size = {image.cols, image.rows};
+    }
+    if (image.empty() || plate.empty()) {
+      fail(v, "segmentation", image.empty() ? "no image" : "no background plate");
+      continue;
+    }
+    if (image.size() != plate.size()) {
+      fail(v, "segmentation",
+           "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+               " but its background plate is " + std::to_string(plate.cols) + "x" +
+               std::to_string(plate.rows));
+      continue;
+    }
+    const auto model = vision::BackgroundModel::fromPlate(plate, options.segmentation);
+    cv::Mat raw;
+    vision::segment(model, image, options.segmentation, raw);
+    cv::Mat cleaned = vision::cleanMask(raw, options.silhouette);
+    vision::refineBoundary(model, image, options.segmentation, cleaned);
+    vision::SilhouetteResult sil = vision::extractSilhouette(cleaned, options.silhouette);
+    if (v == ViewId::Side && sil.silhouette) {
+      sil.silhouette->cut_row.reset();  // the side camera sees no gap between the legs
+    }
+    if (sil.silhouette) {
+      record.mask = std::string(scan::viewName(v)) + "_mask.png";
+      scan::writePng(out_dir / record.mask, sil.silhouette->mask);
+      if (sil.silhouette->cut_row) record.cut_row = *sil.silhouette->cut_row;
+      if (sil.silhouette->cut_fixed) record.quality.push_back("cut_line_fixed_by_config");
+      if (!sil.silhouette->cut_row && v != ViewId::Side) record.quality.push_back("no_leg_gap");
+    }
+    if (sil.failure) {
+      fail(v, sil.failure->step, sil.failure->reason);
+      outcomes[v].silhouette = std::move(sil.silhouette);
+      outcomes[v].analysis.failure = sil.failure;
+      continue;
+    }
+    outcomes[v].silhouette = std::move(sil.silhouette);
+    if (options.keep_colour) {
+      record.colour = std::string(scan::viewName(v)) + "_colour.png";
+      scan::writePng(out_dir / record.colour, image);
+    }
+  }
+
+  auto ready = [&](ViewId v) {
+    const auto it = outcomes.find(v);
+    return it != outcomes.end() && it->second.silhouette && !it->second.analysis.failure;
+  };
+  auto analyse = [&](ViewId v, auto&& fn) {
+    if (!ready(v)) return;
+    ViewOutcome& o = outcomes[v];
+    o.analysis = fn(*o.silhouette);
+    if (o.analysis.failure) fail(v, o.analysis.failure->step, o.analysis.failure->reason);
+  };
+
+  // Front view first (shoulders), then the joint view (arm lengths), then the arms in the
+  // front and arms-side views from those lengths, and the side view.
+  vision::BodyParameters body;
+  analyse(ViewId::Front, [&](const vision::Silhouette& s) {
+    return vision::analyseTPose(s, nullptr, options.joints);
+  });
+  const vision::Joints2D* front_joints =
+      outcomes.contains(ViewId::Front) ? &outcomes[ViewId::Front].analysis.joints : nullptr;
+  analyse(ViewId::Joint, [&](const vision::Silhouette& s) {
+    return vision::analyseJointView(s, front_joints, options.joints, body);
+  });
+  if (body.left && body.right) {
+    for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
+      if (v == ViewId::Front && outcomes[v].analysis.failure) continue;
+      analyse(v, [&](const vision::Silhouette& s) {
+        return vision::analyseTPose(s, &body, options.joints);
+      });
+    }
+  } else {
+    for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
+      if (ready(v)) fail(v, "arm joints", "no arm lengths (the joint view failed)");
+    }
+  }
+  analyse(ViewId::Side, [&](const vision::Silhouette& s) {
+    return vision::analyseSideView(s, options.joints);
+  });
+
+  for (const auto& [side, lengths] : {std::pair{"l_", body.left}, std::pair{"r_", body.right}}) {
+    if (!lengths) continue;
+    manifest.body[std::string(side) + "upper_arm_px"] = lengths->upper_px;
+    manifest.body[std::string(side) + "lower_arm_px"] = lengths->lower_px;
+    manifest.body[std::string(side) + "hand_px"] = lengths->hand_px;
+  }
+
+  for (const ViewId v : scan::kAllViews) {
+    scan::View& record = manifest.views[v];
+    const auto it = outcomes.find(v);
+    if (it == outcomes.end()) continue;
+    const ViewOutcome& o = it->second;
+    for (const auto& [name, p] : o.analysis.joints) {
+      record.joints[name] = Eigen::Vector2d(p.x, p.y);
+    }
+    record.quality.insert(record.quality.end(), o.analysis.quality.begin(),
+                          o.analysis.quality.end());
+    const cv::Mat overlay =
+        vision::drawOverlay(capture.views.at(v), o.silhouette ? &*o.silhouette : nullptr,
+                            o.analysis, viewLabel(v));
+    record.overlay = std::string(scan::viewName(v)) + "_overlay.png";
+    scan::writePng(out_dir / record.overlay, overlay);
+  }
+  const auto& front = manifest.views[ViewId::Front].joints;
+  if (front.contains("l_fingertip") && front.contains("r_fingertip")) {
+    manifest.body["arm_span_px"] = (front.at("l_fingertip") - front.at("r_fingertip")).norm();
+  }
+  if (front.contains("l_shoulder") && front.contains("r_shoulder")) {
+    manifest.body["shoulder_breadth_px"] = (front.at("l_shoulder") - front.at("r_shoulder")).norm();
+  }
+  scan::writeManifest(out_dir, manifest);
+  BB_LOG(Pipeline, Debug) << "scan " << manifest.scan_id << ": " << manifest.errors.size()
+                          << " errors";
+  return manifest;
+}
+
+}  // namespace bodybooth::pipeline

@@ -1,0 +1,145 @@
+#include "appliance/vision/corners.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace bodybooth::vision {
+namespace {
+
+double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b) {
+  const cv::Point2d ab = b - a;
+  const double len2 = ab.dot(ab);
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const cv::Point2d d = p - (a + t * ab);
+  return std::sqrt(d.dot(d));
+}
+
+class Curve {
+ public:
+  Curve(std::span<const cv::Point2d> points, bool closed) : points_(points), closed_(closed) {}
+  int size() const { return static_cast<int>(points_.size()); }
+  // Index i + step, wrapped for a closed curve; nullopt past the ends of an open one.
+  std::optional<int> offset(int i, int step) const {
+    const int j = i + step;
+    if (closed_) return ((j % size()) + size()) % size();
+    if (j < 0 || j >= size()) return std::nullopt;
+    return j;
+  }
+  const cv::Point2d& operator[](int i) const { return points_[static_cast<size_t>(i)]; }
+
+ private:
+  std::span<const cv::Point2d> points_;
+  bool closed_;
+};
+
+// The first point in direction `dir` at least t_arm from point i whose arm keeps the curve
+// within t_d; nullopt when there is none or the arm is a false triangle.
+std::optional<int> armEnd(const Curve& c, int i, int dir, const CornerOptions& o) {
+  const double t2 = o.t_arm * o.t_arm;
+  const int max_steps = c.size() / 2;
+  for (int k = 1; k <= max_steps; ++k) {
+    const auto j = c.offset(i, dir * k);
+    if (!j) return std::nullopt;
+    const cv::Point2d d = c[*j] - c[i];
+    if (d.dot(d) < t2) continue;
+    for (int m = 1; m < k; ++m) {
+      if (distanceToSegment(c[*c.offset(i, dir * m)], c[i], c[*j]) > o.t_d) {
+        return std::nullopt;
+      }
+    }
+    return j;
+  }
+  return std::nullopt;
+}
+
+double angleDeg(const cv::Point2d& a, const cv::Point2d& b) {
+  const double cross = a.x * b.y - a.y * b.x;
+  return std::atan2(std::abs(cross), a.dot(b)) * 180.0 / std::numbers::pi;
+}
+
+}  // namespace
+
+void CornerOptions::check() const {
+  if (!(t_arm >= 2.0)) throw std::invalid_argument("corner options: t_arm must be ≥ 2 px");
+  if (!(t_d > 0.0)) throw std::invalid_argument("corner options: t_d must be > 0 px");
+  if (!(t_angle_deg > 0.0 && t_angle_deg < 180.0)) {
+    throw std::invalid_argument("corner options: t_angle_deg must be in (0, 180)");
+  }
+  if (suppression_px < 0.0) {
+    throw std::invalid_argument("corner options: suppression_px must not be negative");
+  }
+}
+
+std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points) {
+  std::vector<cv::Point2d> out;
+  out.reserve(points.size());
+  for (const cv::Point& p : points) out.emplace_back(p.x, p.y);
+  return out;
+}
+
+double signedAreaOnScreen(std::span<const cv::Point2d> polygon) {
+  double area = 0.0;
+  const size_t n = polygon.size();
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2d& a = polygon[i];
+    const cv::Point2d& b = polygon[(i + 1) % n];
+    area += a.x * b.y - b.x * a.y;
+  }
+  // y grows downwards, so the algebraic sign is flipped on the screen.
+  return -0.5 * area;
+}
+
+std::vector<double> openingAngles(std::span<const cv::Point2d> curve, bool closed,
+                                  const CornerOptions& options) {
+  const Curve c(curve, closed);
+  std::vector<double> angles(curve.size(), 180.0);
+  for (int i = 0; i < c.size(); ++i) {
+    const auto minus = armEnd(c, i, -1, options);
+    if (!minus) continue;
+    const auto plus = armEnd(c, i, +1, options);
+    if (!plus) continue;
+    angles[static_cast<size_t>(i)] = angleDeg(c[*minus] - c[i], c[*plus] - c[i]);
+  }
+  return angles;
+}
+
+std::vector<Corner> detectCorners(std::span<const cv::Point2d> curve, bool closed,
+                                  const CornerOptions& options) {
+  const Curve c(curve, closed);
+  const std::vector<double> angles = openingAngles(curve, closed, options);
+  const double window = options.suppression_px > 0.0 ? options.suppression_px : options.t_arm;
+  std::vector<Corner> corners;
+  for (int i = 0; i < c.size(); ++i) {
+    const double a = angles[static_cast<size_t>(i)];
+    if (a >= options.t_angle_deg) continue;
+    bool minimum = true;
+    for (int dir : {-1, +1}) {
+      double arc = 0.0;
+      int prev = i;
+      for (int k = 1; minimum && k < c.size(); ++k) {
+        const auto j = c.offset(i, dir * k);
+        if (!j) break;
+        const cv::Point2d d = c[*j] - c[prev];
+        arc += std::sqrt(d.dot(d));
+        if (arc > window) break;
+        prev = *j;
+        const double aj = angles[static_cast<size_t>(*j)];
+        // Strictly sharper neighbours win; on a plateau the first point (in curve order) wins.
+        if (aj < a || (aj == a && dir < 0)) minimum = false;
+      }
+    }
+    if (!minimum) continue;
+    const auto minus = armEnd(c, i, -1, options);
+    const auto plus = armEnd(c, i, +1, options);
+    const cv::Point2d in = c[i] - c[*minus];
+    const cv::Point2d out = c[*plus] - c[i];
+    const double cross = in.x * out.y - in.y * out.x;
+    corners.push_back({i, c[i], a, cross < 0.0 ? +1 : -1});
+  }
+  return corners;
+}
+
+}  // namespace bodybooth::vision

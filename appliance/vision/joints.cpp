@@ -1,0 +1,524 @@
+#include "appliance/vision/joints.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "appliance/vision/chain_code.hpp"
+#include "appliance/vision/skeleton.hpp"
+
+namespace bodybooth::vision {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// The two arms as seen by the front camera: the subject's right arm is on the image left.
+struct Side {
+  const char* prefix;  // "l_" or "r_"
+  const char* name;    // "left" or "right"
+  int dir;             // image x direction from the body outwards
+};
+constexpr Side kLeft{"l_", "left", +1};
+constexpr Side kRight{"r_", "right", -1};
+
+std::string key(const Side& s, const char* joint) { return std::string(s.prefix) + joint; }
+
+bool inside(const cv::Mat& mask, int x, int y) {
+  return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x) != 0;
+}
+
+double norm(const cv::Point2d& p) { return std::sqrt(p.dot(p)); }
+
+cv::Mat cutMask(const Silhouette& s) {
+  cv::Mat m = s.mask.clone();
+  if (s.cut_row && *s.cut_row < m.rows) {
+    m.rowRange(std::max(*s.cut_row, 0), m.rows).setTo(0);
+  }
+  return m;
+}
+
+// The vertical run of subject pixels through (x, y); {top, bottom} inclusive, or nullopt.
+std::optional<std::pair<int, int>> verticalRun(const cv::Mat& mask, int x, int y) {
+  if (!inside(mask, x, y)) return std::nullopt;
+  int top = y;
+  int bottom = y;
+  while (inside(mask, x, top - 1)) --top;
+  while (inside(mask, x, bottom + 1)) ++bottom;
+  return std::pair{top, bottom};
+}
+
+// The horizontal run through (x, y); {left, right} inclusive, or nullopt.
+std::optional<std::pair<int, int>> horizontalRun(const cv::Mat& mask, int x, int y) {
+  if (!inside(mask, x, y)) return std::nullopt;
+  int left = x;
+  int right = x;
+  while (inside(mask, left - 1, y)) --left;
+  while (inside(mask, right + 1, y)) ++right;
+  return std::pair{left, right};
+}
+
+struct Contour {
+  std::vector<cv::Point> pixels;
+  std::vector<cv::Point2d> points;
+  int orientation = 0;  // +1 counter-clockwise on the screen
+};
+
+Contour boundary(const cv::Mat& mask) {
+  Contour c;
+  c.pixels = decodeChain(boundaryChain(mask));
+  c.points = toDouble(c.pixels);
+  c.orientation = signedAreaOnScreen(c.points) >= 0.0 ? +1 : -1;
+  return c;
+}
+
+CornerOptions scaled(double t_arm, double t_d, double t_angle, double h) {
+  CornerOptions o;
+  o.t_arm = std::max(2.0, t_arm * h);
+  o.t_d = std::max(1.0, t_d * h);
+  o.t_angle_deg = t_angle;
+  return o;
+}
+
+// Armpits (§5.4 step 1): the lowest concave boundary corners near the body's centre column
+// that have the arm above them, one per side.
+bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vector<Corner>& corners,
+                   double h, double centre_x, int bottom_row, const JointOptions& o,
+                   ViewAnalysis& out) {
+  const double above = std::max(3.0, 0.02 * h);
+  for (const Side& side : {kLeft, kRight}) {
+    const Corner* best = nullptr;
+    for (const Corner& c : corners) {
+      if (c.turn == contour.orientation) continue;  // convex
+      const double dx = (c.point.x - centre_x) * side.dir;
+      if (dx <= 0 || dx > o.torso_half_width * h) continue;
+      if (c.point.y >= bottom_row - o.contour_t_arm * h) continue;  // on the bottom line
+      if (!inside(mask, static_cast<int>(c.point.x), static_cast<int>(c.point.y - above))) {
+        continue;  // nothing above: a neck or waist notch, not an armpit
+      }
+      if (!best || c.point.y > best->point.y) best = &c;
+    }
+    if (!best) {
+      out.failure = StepFailure{"armpits", std::string("no armpit corner on the ") + side.name +
+                                               " side (arms down? stretch both arms out sideways)"};
+      return false;
+    }
+    const int x = static_cast<int>(best->point.x);
+    const int y = static_cast<int>(best->point.y);
+    const auto run = verticalRun(mask, x, y - static_cast<int>(above));
+    const cv::Point2d upper(x, run->first);
+    out.joints[key(side, "armpit")] = best->point;
+    out.joints[key(side, "shoulder_top")] = upper;
+    out.joints[key(side, "shoulder")] = {best->point.x, 0.5 * (best->point.y + upper.y)};
+  }
+  return true;
+}
+
+// Neck (§5.4 step 2) and head top: the narrowest horizontal slice of the central run between
+// the head's widest row and `lowest_row`, then the top of the head above it.
+bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_row, double h,
+                     const JointOptions& o, ViewAnalysis& out, const std::string& view) {
+  // Walk up the central run from (start_x, start_y) to the top, recording each row's run.
+  struct Slice {
+    int y;
+    int left;
+    int right;
+    int width() const { return right - left + 1; }
+  };
+  std::vector<Slice> slices;
+  int x = start_x;
+  for (int y = start_y; y >= 0; --y) {
+    auto run = horizontalRun(mask, x, y);
+    if (!run) {
+      // Follow the run if the centre drifted off it by a pixel or two.
+      for (int dx : {-1, 1, -2, 2}) {
+        run = horizontalRun(mask, x + dx, y);
+        if (run) break;
+      }
+      if (!run) break;
+    }
+    slices.push_back({y, run->first, run->second});
+    x = (run->first + run->second) / 2;
+  }
+  if (slices.empty()) {
+    out.failure = StepFailure{"neck", "no silhouette above the " + view};
+    return false;
+  }
+  const int top = slices.back().y;
+  const int head_limit = top + static_cast<int>(o.head_height * h);
+  // Widest row of the head, then the narrowest row below it (above lowest_row).
+  const Slice* widest = nullptr;
+  for (const Slice& s : slices) {
+    if (s.y <= head_limit && (!widest || s.width() > widest->width())) widest = &s;
+  }
+  const Slice* narrowest = nullptr;
+  for (const Slice& s : slices) {
+    if (s.y <= widest->y || s.y > lowest_row) continue;
+    if (!narrowest || s.width() < narrowest->width()) narrowest = &s;
+  }
+  if (!narrowest) {
+    out.failure = StepFailure{"neck", "no slice between the head and the " + view};
+    return false;
+  }
+  const double neck_x = 0.5 * (narrowest->left + narrowest->right);
+  out.joints["skullbase"] = {neck_x, static_cast<double>(narrowest->y)};
+  out.joints["l_neck_side"] = {static_cast<double>(narrowest->right), 1.0 * narrowest->y};
+  out.joints["r_neck_side"] = {static_cast<double>(narrowest->left), 1.0 * narrowest->y};
+  // Head top: topmost subject row within a neck width either side of the neck column.
+  const int half = narrowest->width();
+  const int x0 = std::max(0, static_cast<int>(neck_x) - half);
+  const int x1 = std::min(mask.cols - 1, static_cast<int>(neck_x) + half);
+  for (int y = 0; y < narrowest->y; ++y) {
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    double sum = 0;
+    int n = 0;
+    for (int xx = x0; xx <= x1; ++xx) {
+      if (row[xx]) {
+        sum += xx;
+        ++n;
+      }
+    }
+    if (n > 0) {
+      out.joints["head_top"] = {sum / n, static_cast<double>(y)};
+      return true;
+    }
+  }
+  out.failure = StepFailure{"head top", "no head above the neck"};
+  return false;
+}
+
+// The arm's centre line from the shoulder outwards (T-pose): the middle of each column's
+// vertical run, following the run from column to column.
+std::vector<cv::Point2d> armCentreLine(const cv::Mat& mask, cv::Point2d shoulder,
+                                       cv::Point2d armpit, int dir) {
+  std::vector<cv::Point2d> line{shoulder};
+  double y = shoulder.y;
+  for (int x = static_cast<int>(std::lround(armpit.x)) + dir; x >= 0 && x < mask.cols; x += dir) {
+    std::optional<std::pair<int, int>> run;
+    for (int dy : {0, -1, 1, -2, 2}) {
+      run = verticalRun(mask, x, static_cast<int>(std::lround(y)) + dy);
+      if (run) break;
+    }
+    if (!run) break;
+    y = 0.5 * (run->first + run->second);
+    line.emplace_back(x, y);
+  }
+  return line;
+}
+
+// The point at distance `length` from `from` along a polyline (first crossing), linearly
+// interpolated; nullopt when the polyline never gets that far.
+std::optional<cv::Point2d> alongPolyline(const std::vector<cv::Point2d>& line, size_t start,
+                                         cv::Point2d from, double length, size_t* index) {
+  for (size_t i = start + 1; i < line.size(); ++i) {
+    const double d1 = norm(line[i] - from);
+    if (d1 < length) continue;
+    const double d0 = norm(line[i - 1] - from);
+    const double t = d1 > d0 ? std::clamp((length - d0) / (d1 - d0), 0.0, 1.0) : 1.0;
+    if (index) *index = i;
+    return line[i - 1] + t * (line[i] - line[i - 1]);
+  }
+  return std::nullopt;
+}
+
+// Wrist refinement (§5.5): the narrowest vertical slice near the initial wrist; the
+// outermost one on ties.
+cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, double window) {
+  const int w = std::max(1, static_cast<int>(std::lround(window)));
+  cv::Point2d best = wrist;
+  int best_height = 1 << 30;
+  for (int k = -w; k <= w; ++k) {
+    const int x = static_cast<int>(std::lround(wrist.x)) + dir * k;
+    const auto run = verticalRun(mask, x, static_cast<int>(std::lround(wrist.y)));
+    if (!run) continue;
+    const int height = run->second - run->first + 1;
+    if (height <= best_height) {
+      best_height = height;
+      best = {static_cast<double>(x), 0.5 * (run->first + run->second)};
+    }
+  }
+  return best;
+}
+
+double silhouetteHeight(const Silhouette& s) { return static_cast<double>(s.bbox.height); }
+
+}  // namespace
+
+void JointOptions::check() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("joint options: ") + name + " must be > 0");
+    }
+  };
+  positive(contour_t_arm, "contour_t_arm");
+  positive(contour_t_d, "contour_t_d");
+  positive(skeleton_t_arm, "skeleton_t_arm");
+  positive(skeleton_t_d, "skeleton_t_d");
+  positive(torso_half_width, "torso_half_width");
+  positive(head_height, "head_height");
+  positive(neck_search, "neck_search");
+  positive(wrist_window, "wrist_window");
+  positive(max_arm_tilt_deg, "max_arm_tilt_deg");
+  positive(min_skeleton_px, "min_skeleton_px");
+  for (double a : {contour_t_angle_deg, skeleton_t_angle_deg}) {
+    if (!(a > 0.0 && a < 180.0)) {
+      throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");
+    }
+  }
+}
+
+std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow, cv::Point2d wrist,
+                                         double reach_px) {
+  const cv::Point2d axis = wrist - elbow;
+  const double len = norm(axis);
+  if (len <= 0.0) return std::nullopt;
+  const cv::Point2d d = axis / len;
+  const cv::Rect box =
+      cv::Rect(cv::Point(static_cast<int>(wrist.x - reach_px), static_cast<int>(wrist.y - reach_px)),
+               cv::Point(static_cast<int>(wrist.x + reach_px) + 1,
+                         static_cast<int>(wrist.y + reach_px) + 1)) &
+      cv::Rect(0, 0, mask.cols, mask.rows);
+  const cv::Point w(static_cast<int>(std::lround(wrist.x)), static_cast<int>(std::lround(wrist.y)));
+  double best = -1.0;
+  std::optional<cv::Point2d> tip;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!row[x]) continue;
+      const cv::Point2d p(x, y);
+      if ((p - wrist).dot(d) <= 0.0) continue;  // on the elbow's side of the cutting line
+      const double dist = norm(p - wrist);
+      if (dist <= best) continue;
+      // Verification: the line to the wrist must not pass through the background.
+      bool visible = true;
+      cv::LineIterator it(mask, cv::Point(x, y), w, 8);
+      for (int i = 0; i < it.count; ++i, ++it) {
+        if (!**it) {
+          visible = false;
+          break;
+        }
+      }
+      if (visible) {
+        best = dist;
+        tip = p;
+      }
+    }
+  }
+  return tip;
+}
+
+ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* body,
+                          const JointOptions& o) {
+  ViewAnalysis out;
+  const double h = silhouetteHeight(silhouette);
+  const cv::Mat mask = cutMask(silhouette);
+  const Contour contour = boundary(mask);
+  out.contour = contour.pixels;
+  out.corners = detectCorners(
+      contour.points, true, scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
+  if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
+    return out;
+  }
+  const cv::Point2d ls = out.joints["l_shoulder"];
+  const cv::Point2d rs = out.joints["r_shoulder"];
+  const int shoulder_line = static_cast<int>(
+      std::min(out.joints["l_shoulder_top"].y, out.joints["r_shoulder_top"].y));
+  if (!findNeckAndHead(mask, static_cast<int>(std::lround(0.5 * (ls.x + rs.x))), shoulder_line,
+                       shoulder_line, h, o, out, "shoulders")) {
+    return out;
+  }
+  if (!body) {
+    return out;
+  }
+  for (const Side& side : {kLeft, kRight}) {
+    const std::optional<ArmLengths>& lengths = side.dir > 0 ? body->left : body->right;
+    if (!lengths) {
+      out.failure = StepFailure{"arm joints", std::string("no ") + side.name +
+                                                  " arm lengths from the joint view"};
+      return out;
+    }
+    const cv::Point2d s = out.joints[key(side, "shoulder")];
+    const std::vector<cv::Point2d> line =
+        armCentreLine(mask, s, out.joints[key(side, "armpit")], side.dir);
+    size_t elbow_index = 0;
+    const auto elbow = alongPolyline(line, 0, s, lengths->upper_px, &elbow_index);
+    if (!elbow) {
+      out.failure = StepFailure{"arm joints", std::string("the ") + side.name +
+                                                  " arm is shorter than its upper arm length"};
+      return out;
+    }
+    const double tilt = std::atan2(elbow->y - s.y, std::abs(elbow->x - s.x)) * kDeg;
+    if (std::abs(tilt) > o.max_arm_tilt_deg) {
+      out.failure = StepFailure{
+          "pose check", std::string("the ") + side.name + " upper arm is " +
+                            std::to_string(static_cast<int>(std::lround(std::abs(tilt)))) +
+                            (tilt > 0 ? "° below" : "° above") +
+                            " horizontal (stretch both arms out horizontally)"};
+      return out;
+    }
+    out.joints[key(side, "elbow")] = *elbow;
+    const auto wrist = alongPolyline(line, elbow_index - 1, *elbow, lengths->lower_px, nullptr);
+    if (!wrist) {
+      out.failure = StepFailure{"arm joints", std::string("the ") + side.name +
+                                                  " arm ends before its wrist"};
+      return out;
+    }
+    const cv::Point2d refined =
+        narrowestSlice(mask, *wrist, side.dir, o.wrist_window * lengths->lower_px);
+    out.joints[key(side, "wrist")] = refined;
+    const auto tip = findFingertip(mask, *elbow, refined, 2.0 * lengths->lower_px);
+    if (!tip) {
+      out.failure = StepFailure{"fingertip", std::string("no hand beyond the ") + side.name +
+                                                 " wrist"};
+      return out;
+    }
+    out.joints[key(side, "fingertip")] = *tip;
+  }
+  return out;
+}
+
+ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,
+                              const JointOptions& o, BodyParameters& body) {
+  ViewAnalysis out;
+  const double h = silhouetteHeight(silhouette);
+  const cv::Mat mask = cutMask(silhouette);
+  const Contour contour = boundary(mask);
+  out.contour = contour.pixels;
+  out.corners = detectCorners(
+      contour.points, true, scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
+  if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
+    if (!front_shoulders || !front_shoulders->contains("l_shoulder") ||
+        !front_shoulders->contains("r_shoulder")) {
+      return out;
+    }
+    out.failure.reset();
+    out.joints["l_shoulder"] = front_shoulders->at("l_shoulder");
+    out.joints["r_shoulder"] = front_shoulders->at("r_shoulder");
+    out.quality.push_back("joint_view_shoulders_from_front_view");
+  }
+
+  // Skeleton (§5.1) of the upper body only: the work stays where the person is.
+  const cv::Rect roi = cv::boundingRect(mask);
+  const cv::Mat distance = chamferDistance34(mask(roi));
+  const cv::Mat local = localMaxima(distance, static_cast<int>(std::lround(3 * o.min_skeleton_px)));
+  out.skeleton = cv::Mat::zeros(mask.size(), CV_8UC1);
+  local.copyTo(out.skeleton(roi));
+  cv::Mat full_distance = cv::Mat::zeros(mask.size(), CV_32S);
+  distance.copyTo(full_distance(roi));
+
+  const CornerOptions skeleton_corners =
+      scaled(o.skeleton_t_arm, o.skeleton_t_d, o.skeleton_t_angle_deg, h);
+  for (const Side& side : {kLeft, kRight}) {
+    const cv::Point2d s = out.joints[key(side, "shoulder")];
+    const cv::Point shoulder(static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y)));
+    // M: the outermost skeleton pixel on this side.
+    cv::Point outer(-1, -1);
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+      const uint8_t* row = out.skeleton.ptr<uint8_t>(y);
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        if (!row[x] || (x - shoulder.x) * side.dir <= 0) continue;
+        if (outer.x < 0 || (x - outer.x) * side.dir > 0) outer = {x, y};
+      }
+    }
+    if (outer.x < 0) {
+      out.failure = StepFailure{"arm skeleton", std::string("no skeleton on the ") + side.name +
+                                                    " arm"};
+      return out;
+    }
+    const std::vector<cv::Point> chain =
+        modifiedChainCode(out.skeleton, full_distance, outer, shoulder);
+    out.arm_chains.push_back(chain);
+    const std::vector<cv::Point2d> points = toDouble(chain);
+    const std::vector<Corner> corners = detectCorners(points, false, skeleton_corners);
+    out.arm_corners.insert(out.arm_corners.end(), corners.begin(), corners.end());
+    // Wrist: the uppermost corner; elbow: the lowermost (§5.4).
+    const Corner* elbow = nullptr;
+    const Corner* wrist = nullptr;
+    for (const Corner& c : corners) {
+      if (!elbow || c.point.y > elbow->point.y) elbow = &c;
+      if (!wrist || c.point.y < wrist->point.y) wrist = &c;
+    }
+    if (!elbow) {
+      out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
+                                                   " arm skeleton (zig-zag the arms: elbows down, "
+                                                   "forearms up, hands out)"};
+      return out;
+    }
+    if (wrist == elbow || wrist->index > elbow->index) {
+      // The chain runs from the hand to the shoulder: the wrist must come before the elbow.
+      out.failure = StepFailure{"arm corners", std::string("no wrist corner beyond the ") +
+                                                   side.name + " elbow on the arm skeleton"};
+      return out;
+    }
+    // Elbow refinement (§5.5): extend S→E' to the boundary at B; C is the middle of E'B.
+    const cv::Point2d e1 = elbow->point;
+    const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
+    cv::Point2d b = e1;
+    for (double t = 1.0; t < h; t += 0.5) {
+      const cv::Point2d p = e1 + t * dir;
+      if (!inside(mask, static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)))) {
+        break;
+      }
+      b = p;
+    }
+    const cv::Point2d c = 0.5 * (e1 + b);
+    const cv::Point2d w = wrist->point;
+    out.joints[key(side, "elbow_skeleton")] = e1;
+    out.joints[key(side, "elbow")] = c;
+    out.joints[key(side, "wrist")] = w;
+    ArmLengths lengths;
+    lengths.upper_px = norm(c - s);
+    lengths.lower_px = norm(w - c);
+    const auto tip = findFingertip(mask, c, w, 2.0 * lengths.lower_px);
+    if (!tip) {
+      out.failure = StepFailure{"fingertip", std::string("no hand beyond the ") + side.name +
+                                                 " wrist"};
+      return out;
+    }
+    out.joints[key(side, "fingertip")] = *tip;
+    lengths.hand_px = norm(*tip - w);
+    (side.dir > 0 ? body.left : body.right) = lengths;
+  }
+  return out;
+}
+
+ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& o) {
+  ViewAnalysis out;
+  const double h = silhouetteHeight(silhouette);
+  const cv::Mat& mask = silhouette.mask;
+  const Contour contour = boundary(mask);
+  out.contour = contour.pixels;
+  // Start the neck search below the head: the lowest row of the search band, on the column
+  // of the body's top.
+  const int top = silhouette.bbox.y;
+  int top_x = -1;
+  {
+    const uint8_t* row = mask.ptr<uint8_t>(top);
+    double sum = 0;
+    int n = 0;
+    for (int x = 0; x < mask.cols; ++x) {
+      if (row[x]) {
+        sum += x;
+        ++n;
+      }
+    }
+    top_x = static_cast<int>(std::lround(sum / std::max(n, 1)));
+  }
+  const int lowest = top + static_cast<int>(o.neck_search * h);
+  // Find the column of the body at the bottom of the band by following the run down.
+  int x = top_x;
+  for (int y = top; y <= lowest; ++y) {
+    const auto run = horizontalRun(mask, x, y);
+    if (!run) break;
+    x = (run->first + run->second) / 2;
+  }
+  findNeckAndHead(mask, x, lowest, lowest, h, o, out, "chest");
+  out.joints.erase("l_neck_side");
+  out.joints.erase("r_neck_side");
+  return out;
+}
+
+}  // namespace bodybooth::vision

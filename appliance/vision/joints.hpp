@@ -1,0 +1,81 @@
+// Joint localization (thesis §5.4–5.5, §7.2.1): armpits and shoulders, neck and head top from
+// the front view; elbow and wrist corners on the arm skeletons of the joint view, giving the
+// arm lengths L_up and L_low; elbows, wrists and fingertips in the front and arms-side views
+// from those lengths, with the narrowest-slice wrist and the E'→B→C elbow refinements.
+//
+// Every length is a fraction of the silhouette height H, so one set of options serves every
+// stature and image resolution. Left/right are the subject's: the subject's left arm is on
+// the image right in the front camera. Joint names follow DESIGN.md.
+#pragma once
+
+#include <map>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "appliance/vision/corners.hpp"
+#include "appliance/vision/silhouette.hpp"
+
+namespace bodybooth::vision {
+
+struct JointOptions {
+  double contour_t_arm = 0.035;        // boundary corners: T_arm (fraction of H)
+  double contour_t_d = 0.008;          // boundary corners: T_d (fraction of H)
+  double contour_t_angle_deg = 130.0;  // boundary corners: T_angle (degrees)
+  double skeleton_t_arm = 0.03;        // arm skeleton corners: T_arm (fraction of H)
+  double skeleton_t_d = 0.01;          // arm skeleton corners: T_d (fraction of H)
+  double skeleton_t_angle_deg = 165.0;  // arm skeleton corners: T_angle (degrees)
+  // Armpits lie closer than this to the body's centre column (fraction of H); hands do not.
+  double torso_half_width = 0.3;
+  double head_height = 0.13;       // the head's widest row is within this of the top (fraction of H)
+  double neck_search = 0.2;        // side view: the neck lies within this below the top (fraction of H)
+  double wrist_window = 0.08;      // narrowest-slice search around the wrist (fraction of L_low)
+  double max_arm_tilt_deg = 25.0;  // T-pose check: upper arm within this of horizontal
+  double min_skeleton_px = 2.0;    // skeleton pixels lie at least this deep inside (px)
+  void check() const;
+};
+
+using Joints2D = std::map<std::string, cv::Point2d>;
+
+// Arm lengths measured in the joint view, pixels of the front camera.
+struct ArmLengths {
+  double upper_px = 0;  // L_up: shoulder to elbow
+  double lower_px = 0;  // L_low: elbow to wrist
+  double hand_px = 0;   // wrist to fingertip
+};
+struct BodyParameters {
+  std::optional<ArmLengths> left;
+  std::optional<ArmLengths> right;
+};
+
+// What a view's analysis found, including what its overlay shows.
+struct ViewAnalysis {
+  Joints2D joints;
+  std::vector<cv::Point> contour;  // boundary above the cut line
+  std::vector<Corner> corners;     // boundary corners
+  cv::Mat skeleton;                // joint view: local maxima of the chamfer distance, CV_8U
+  std::vector<std::vector<cv::Point>> arm_chains;  // joint view: modified chain codes
+  std::vector<Corner> arm_corners;                 // joint view: corners on the arm chains
+  std::vector<std::string> quality;                // flags
+  std::optional<StepFailure> failure;              // the first step that failed
+};
+
+// Front view and arms-side view (T-pose): shoulders, neck, head top; with `body`, also
+// elbows, wrists and fingertips.
+ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* body,
+                          const JointOptions& options);
+// Joint view: shoulders, elbows, wrists and fingertips; fills `body` with the arm lengths.
+// `front_shoulders` (may be null) stands in when the joint view shows no armpit.
+ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,
+                              const JointOptions& options, BodyParameters& body);
+// Side view: head top and the neck (narrowest slice below the head).
+ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& options);
+
+// Fingertip by hand segmentation (§7.2.1): the silhouette pixel beyond the line through the
+// wrist orthogonal to elbow→wrist, visible from the wrist inside the silhouette, farthest
+// from it. nullopt when no such pixel.
+std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow, cv::Point2d wrist,
+                                         double reach_px);
+
+}  // namespace bodybooth::vision

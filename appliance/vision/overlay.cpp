@@ -1,0 +1,67 @@
+#include "appliance/vision/overlay.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+namespace bodybooth::vision {
+namespace {
+const cv::Scalar kOutline(80, 255, 80);
+const cv::Scalar kSkeleton(0, 220, 255);
+const cv::Scalar kChain(255, 255, 0);
+const cv::Scalar kCorner(0, 0, 255);
+const cv::Scalar kJoint(255, 0, 255);
+const cv::Scalar kCut(0, 140, 255);
+const cv::Scalar kText(255, 255, 255);
+
+cv::Point px(const cv::Point2d& p) {
+  return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))};
+}
+}  // namespace
+
+cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
+                    const ViewAnalysis& analysis, const std::string& title) {
+  cv::Mat out;
+  if (!image.empty()) {
+    out = image * 0.6;
+  } else if (silhouette) {
+    cv::cvtColor(silhouette->mask / 3, out, cv::COLOR_GRAY2BGR);
+  } else {
+    out = cv::Mat::zeros(480, 640, CV_8UC3);
+  }
+  const double scale = std::max(0.4, out.rows / 1200.0);
+  if (!analysis.contour.empty()) {
+    cv::polylines(out, analysis.contour, true, kOutline, 1, cv::LINE_8);
+  }
+  if (silhouette && silhouette->cut_row) {
+    cv::line(out, {0, *silhouette->cut_row}, {out.cols - 1, *silhouette->cut_row}, kCut, 1);
+    cv::putText(out, silhouette->cut_fixed ? "cut line (config)" : "cut line (leg gap)",
+                {8, *silhouette->cut_row - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, kCut, 1);
+  }
+  if (!analysis.skeleton.empty()) {
+    out.setTo(kSkeleton, analysis.skeleton);
+  }
+  for (const auto& chain : analysis.arm_chains) {
+    cv::polylines(out, chain, false, kChain, 1, cv::LINE_AA);
+  }
+  for (const Corner& c : analysis.corners) {
+    cv::circle(out, px(c.point), 4, kCorner, 1, cv::LINE_AA);
+  }
+  for (const Corner& c : analysis.arm_corners) {
+    cv::circle(out, px(c.point), 5, kCorner, 2, cv::LINE_AA);
+  }
+  for (const auto& [name, p] : analysis.joints) {
+    cv::drawMarker(out, px(p), kJoint, cv::MARKER_CROSS, 10, 2);
+    cv::putText(out, name, px(p) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale,
+                kText, 1, cv::LINE_AA);
+  }
+  std::string banner = title;
+  cv::Scalar colour = kText;
+  if (analysis.failure) {
+    banner += " - FAILED at " + analysis.failure->step + ": " + analysis.failure->reason;
+    colour = kCorner;
+  }
+  cv::putText(out, banner, {10, static_cast<int>(30 * scale) + 4}, cv::FONT_HERSHEY_SIMPLEX,
+              scale, colour, 2, cv::LINE_AA);
+  return out;
+}
+
+}  // namespace bodybooth::vision

@@ -1,0 +1,307 @@
+#include "appliance/vision/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace bodybooth::vision {
+namespace {
+
+void requireBgr(const cv::Mat& image, const char* what) {
+  if (image.empty()) {
+    throw std::invalid_argument(std::string(what) + " is empty");
+  }
+  if (image.type() != CV_8UC3) {
+    throw std::invalid_argument(std::string(what) + " is not an 8-bit 3-channel (BGR) image");
+  }
+}
+
+cv::Mat prefilter(const cv::Mat& image, int size) {
+  if (size <= 1) {
+    return image;
+  }
+  cv::Mat out;
+  cv::blur(image, out, cv::Size(size, size), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  return out;
+}
+
+// Median of each channel of the plate, as a unit vector: the booth colour.
+cv::Vec3f medianColour(const cv::Mat& bgr) {
+  cv::Vec3f c;
+  const int step = std::max(1, static_cast<int>(std::sqrt(bgr.total() / 20000.0)));
+  for (int ch = 0; ch < 3; ++ch) {
+    std::vector<uint8_t> values;
+    values.reserve(bgr.total() / (step * step) + 1);
+    for (int y = 0; y < bgr.rows; y += step) {
+      const auto* row = bgr.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < bgr.cols; x += step) values.push_back(row[x][ch]);
+    }
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    c[ch] = values[values.size() / 2];
+  }
+  const float norm = std::sqrt(c.dot(c));
+  return norm > 0.f ? c / norm : cv::Vec3f(1.f, 0.f, 0.f);
+}
+
+// The classification of one pixel from (possibly σ-scaled) colours. Returns the squared
+// chromaticity distortion after the booth discount through cd2 and α through alpha.
+struct Classified {
+  float alpha;
+  float cd2;
+  float cd2_booth;
+};
+
+inline Classified classify(float f0, float f1, float f2, float e0, float e1, float e2, float b0,
+                           float b1, float b2, bool booth_shadow) {
+  const float ee = std::max(e0 * e0 + e1 * e1 + e2 * e2, 1e-3f);
+  const float inv = 1.f / ee;
+  const float fe = f0 * e0 + f1 * e1 + f2 * e2;
+  const float ff = f0 * f0 + f1 * f1 + f2 * f2;
+  const float alpha = fe * inv;
+  const float cd2 = std::max(ff - fe * alpha, 0.f);
+  // Residual r = F − αE is orthogonal to E, so r·u for u = B − (E·B/E·E)E is r·B.
+  const float eb = e0 * b0 + e1 * b1 + e2 * b2;
+  const float ru = (f0 * b0 + f1 * b1 + f2 * b2) - alpha * eb;
+  const float uu = std::max(1.f - eb * eb * inv, 1e-6f);
+  const bool discount = booth_shadow && ru > 0.f && alpha < 1.f;
+  const float cd2_booth = discount ? std::max(cd2 - ru * ru / uu, 0.f) : cd2;
+  return {alpha, cd2, cd2_booth};
+}
+
+__attribute__((target_clones("avx2", "default"))) void classifyRowPlate(
+    const uint8_t* __restrict f, const uint8_t* __restrict e, uint8_t* __restrict out, int n,
+    cv::Vec3f booth, float alpha_low, float alpha_high, float t2, bool booth_shadow) {
+  const float b0 = booth[0];
+  const float b1 = booth[1];
+  const float b2 = booth[2];
+  for (int i = 0; i < n; ++i) {
+    const Classified c = classify(f[3 * i], f[3 * i + 1], f[3 * i + 2], e[3 * i], e[3 * i + 1],
+                                  e[3 * i + 2], b0, b1, b2, booth_shadow);
+    const bool subject = (c.cd2_booth > t2) | (c.alpha < alpha_low) | (c.alpha > alpha_high);
+    out[i] = subject ? 255 : 0;
+  }
+}
+
+// Statistical model: per pixel [μ0 μ1 μ2 s0 s1 s2 1/b pad] with s_c = 1/σ_c.
+void classifyRowStatistical(const uint8_t* f, const float* stat, uint8_t* out, int n,
+                            cv::Vec3f booth, float alpha_low, float alpha_high, float t2,
+                            bool booth_shadow) {
+  for (int i = 0; i < n; ++i) {
+    const float* p = stat + 8 * i;
+    const Classified c = classify(f[3 * i] * p[3], f[3 * i + 1] * p[4], f[3 * i + 2] * p[5],
+                                  p[0] * p[3], p[1] * p[4], p[2] * p[5], booth[0] * p[3],
+                                  booth[1] * p[4], booth[2] * p[5], booth_shadow);
+    const float inv_b = p[6];
+    const bool subject = (c.cd2_booth * inv_b * inv_b > t2) | (c.alpha < alpha_low) |
+                         (c.alpha > alpha_high);
+    out[i] = subject ? 255 : 0;
+  }
+}
+
+}  // namespace
+
+void SegmentationOptions::check() const {
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("segmentation options: " + what);
+  };
+  if (prefilter_px < 1 || prefilter_px % 2 == 0 || prefilter_px > 15) {
+    fail("prefilter_px must be an odd number of pixels from 1 to 15, got " +
+         std::to_string(prefilter_px));
+  }
+  if (!(alpha_low >= 0.f && alpha_low < 1.f)) {
+    fail("alpha_low must be in [0, 1), got " + std::to_string(alpha_low));
+  }
+  if (!(alpha_high > 1.f && alpha_high < 100.f)) {
+    fail("alpha_high must be in (1, 100), got " + std::to_string(alpha_high));
+  }
+  if (!(chroma_threshold > 0.f && chroma_threshold < 442.f)) {
+    fail("chroma_threshold must be in (0, 442), got " + std::to_string(chroma_threshold));
+  }
+  if (!(coverage > 0.f && coverage < 1.f)) {
+    fail("coverage must be in (0, 1), got " + std::to_string(coverage));
+  }
+  if (refine_radius_px < 0 || refine_radius_px > 8) {
+    fail("refine_radius_px must be from 0 to 8, got " + std::to_string(refine_radius_px));
+  }
+}
+
+BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
+                                           const SegmentationOptions& options) {
+  requireBgr(plate_bgr, "background plate");
+  BackgroundModel model;
+  model.raw_ = plate_bgr.clone();
+  model.filtered_ = prefilter(model.raw_, options.prefilter_px).clone();
+  model.booth_ = medianColour(model.raw_);
+  return model;
+}
+
+BackgroundModel BackgroundModel::fromFrames(const std::vector<cv::Mat>& frames,
+                                            const SegmentationOptions& options) {
+  if (frames.size() < 2) {
+    throw std::invalid_argument("a statistical background model needs at least 2 frames, got " +
+                                std::to_string(frames.size()));
+  }
+  for (size_t i = 0; i < frames.size(); ++i) {
+    requireBgr(frames[i], "background frame");
+    if (frames[i].size() != frames[0].size()) {
+      throw std::invalid_argument("background frame " + std::to_string(i) +
+                                  " differs in size from frame 0");
+    }
+  }
+  const cv::Size size = frames[0].size();
+  std::vector<cv::Mat> filtered;
+  cv::Mat sum = cv::Mat::zeros(size, CV_64FC3);
+  cv::Mat sum2 = cv::Mat::zeros(size, CV_64FC3);
+  for (const cv::Mat& frame : frames) {
+    filtered.push_back(prefilter(frame, options.prefilter_px));
+    cv::Mat f;
+    filtered.back().convertTo(f, CV_64FC3);
+    sum += f;
+    sum2 += f.mul(f);
+  }
+  const double n = static_cast<double>(frames.size());
+  cv::Mat mean = sum / n;
+  cv::Mat var = sum2 / n - mean.mul(mean);
+
+  BackgroundModel model;
+  mean.convertTo(model.filtered_, CV_8UC3);
+  cv::Mat raw_sum = cv::Mat::zeros(size, CV_64FC3);
+  for (const cv::Mat& frame : frames) cv::accumulate(frame, raw_sum);
+  cv::Mat raw_mean = raw_sum / n;
+  raw_mean.convertTo(model.raw_, CV_8UC3);
+  model.booth_ = medianColour(model.raw_);
+
+  model.stat_.create(size, CV_32FC(8));
+  constexpr double kMinSigma = 1.0;  // DN: quantisation floor
+  for (int y = 0; y < size.height; ++y) {
+    const auto* m = mean.ptr<cv::Vec3d>(y);
+    const auto* v = var.ptr<cv::Vec3d>(y);
+    auto* s = model.stat_.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      for (int c = 0; c < 3; ++c) {
+        s[8 * x + c] = static_cast<float>(m[x][c]);
+        s[8 * x + 3 + c] =
+            static_cast<float>(1.0 / std::max(std::sqrt(std::max(v[x][c], 0.0)), kMinSigma));
+      }
+      s[8 * x + 6] = 0.f;
+      s[8 * x + 7] = 0.f;
+    }
+  }
+  // b_i: RMS of the σ-scaled CD of each training frame against the model.
+  for (const cv::Mat& f : filtered) {
+    for (int y = 0; y < size.height; ++y) {
+      const auto* fr = f.ptr<uint8_t>(y);
+      auto* s = model.stat_.ptr<float>(y);
+      for (int x = 0; x < size.width; ++x) {
+        float* p = s + 8 * x;
+        const Classified c =
+            classify(fr[3 * x] * p[3], fr[3 * x + 1] * p[4], fr[3 * x + 2] * p[5], p[0] * p[3],
+                     p[1] * p[4], p[2] * p[5], 0.f, 0.f, 0.f, false);
+        p[7] += c.cd2;
+      }
+    }
+  }
+  constexpr float kMinB = 0.5f;  // σ units
+  for (int y = 0; y < size.height; ++y) {
+    auto* s = model.stat_.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      const float b = std::sqrt(s[8 * x + 7] / static_cast<float>(n));
+      s[8 * x + 6] = 1.f / std::max(b, kMinB);
+      s[8 * x + 7] = 0.f;
+    }
+  }
+  return model;
+}
+
+Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
+                      const cv::Vec3f& booth_unit) {
+  const Classified c = classify(observed[0], observed[1], observed[2], expected[0], expected[1],
+                                expected[2], booth_unit[0], booth_unit[1], booth_unit[2], true);
+  return {c.alpha, std::sqrt(c.cd2), std::sqrt(c.cd2_booth)};
+}
+
+void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
+             const SegmentationOptions& options, cv::Mat& mask) {
+  requireBgr(frame_bgr, "frame");
+  if (frame_bgr.size() != model.size()) {
+    throw std::invalid_argument("frame is " + std::to_string(frame_bgr.cols) + "x" +
+                                std::to_string(frame_bgr.rows) + " but the background is " +
+                                std::to_string(model.size().width) + "x" +
+                                std::to_string(model.size().height));
+  }
+  const cv::Mat filtered = prefilter(frame_bgr, options.prefilter_px);
+  mask.create(frame_bgr.size(), CV_8UC1);
+  const float t2 = options.chroma_threshold * options.chroma_threshold;
+  for (int y = 0; y < filtered.rows; ++y) {
+    if (model.statistical()) {
+      classifyRowStatistical(filtered.ptr<uint8_t>(y), model.stat_.ptr<float>(y),
+                             mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
+                             options.alpha_high, t2, options.booth_shadow);
+    } else {
+      classifyRowPlate(filtered.ptr<uint8_t>(y), model.filtered_.ptr<uint8_t>(y),
+                       mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
+                       options.alpha_high, t2, options.booth_shadow);
+    }
+  }
+}
+
+void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                    const SegmentationOptions& options, cv::Mat& mask) {
+  const int r = options.refine_radius_px;
+  if (r == 0) {
+    return;
+  }
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::Mat inner;
+  cv::Mat outer;
+  cv::erode(mask, inner, kernel, cv::Point(-1, -1), r);
+  cv::dilate(mask, outer, kernel, cv::Point(-1, -1), 1);
+  const cv::Mat& plate = model.raw();
+  const int h = mask.rows;
+  const int w = mask.cols;
+  const int search = r + 1;
+  cv::Mat refined = mask.clone();
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* out_row = outer.ptr<uint8_t>(y);
+    const uint8_t* in_row = inner.ptr<uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      if (!out_row[x] || in_row[x]) continue;
+      // Nearest interior pixel: the subject colour S of the linear mix.
+      int best = 1 << 30;
+      cv::Point s(-1, -1);
+      for (int dy = -search; dy <= search; ++dy) {
+        const int yy = y + dy;
+        if (yy < 0 || yy >= h) continue;
+        const uint8_t* irow = inner.ptr<uint8_t>(yy);
+        for (int dx = -search; dx <= search; ++dx) {
+          const int xx = x + dx;
+          if (xx < 0 || xx >= w || !irow[xx]) continue;
+          const int d = dx * dx + dy * dy;
+          if (d < best) {
+            best = d;
+            s = {xx, yy};
+          }
+        }
+      }
+      if (s.x < 0) continue;
+      const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
+      const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(y, x);
+      const cv::Vec3b sc = frame_bgr.at<cv::Vec3b>(s);
+      float num = 0.f;
+      float den = 0.f;
+      for (int c = 0; c < 3; ++c) {
+        const float se = static_cast<float>(sc[c]) - e[c];
+        num += (static_cast<float>(f[c]) - e[c]) * se;
+        den += se * se;
+      }
+      if (den < 1.f) continue;  // subject colour ≈ background: no evidence either way
+      refined.at<uint8_t>(y, x) = num >= options.coverage * den ? 255 : 0;
+    }
+  }
+  mask = refined;
+}
+
+}  // namespace bodybooth::vision

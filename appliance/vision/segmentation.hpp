@@ -1,0 +1,85 @@
+// Background subtraction (thesis §4.1–4.2, after Horprasert et al.): per pixel the brightness
+// distortion α and the chromaticity distortion CD of the frame colour F against the expected
+// (background) colour E, thresholded into a subject mask.
+//
+//   α  = F·E / E·E            CD = ‖F − α E‖
+//
+// With one background plate the thresholds are absolute (CD in 8-bit digital numbers, DN).
+// With several background frames the model is statistical: per pixel the mean μ and the
+// per-channel spread σ weight the distortions, and CD is normalised by its own spread b_i
+// over the training frames (Horprasert's normalised CD), so the chroma threshold is then in
+// units of b_i.
+//
+// Booth shadows: a shadow on the curtain or the floor is lit by light that the blue curtain
+// reflects, so its colour moves towards the booth colour. For darker pixels the component of
+// the colour shift along the booth colour (orthogonal to E) is not counted as chromaticity
+// distortion. The booth colour is the median plate colour; nothing here knows the subject.
+//
+// Threading: BackgroundModel is immutable after construction; segment() may be called from
+// several threads at once with their own output.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+#include <vector>
+
+namespace bodybooth::vision {
+
+struct SegmentationOptions {
+  int prefilter_px = 3;           // odd box-filter size applied to frame and plate (px; 1 = none)
+  float alpha_low = 0.5f;         // α below: subject (darker than any booth shadow)
+  float alpha_high = 1.5f;        // α above: subject (brighter than any highlight)
+  float chroma_threshold = 8.0f;  // CD above: subject (DN with a plate; b_i units when statistical)
+  bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
+  float coverage = 0.5f;          // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
+  int refine_radius_px = 2;       // boundary band half-width for the coverage refinement (px)
+  // Throws std::invalid_argument naming the first bad field.
+  void check() const;
+};
+
+// The expected background. Built once per plate refresh; read-only afterwards.
+class BackgroundModel {
+ public:
+  // One background plate, 8-bit BGR.
+  static BackgroundModel fromPlate(const cv::Mat& plate_bgr, const SegmentationOptions& options);
+  // Several frames of the empty booth (≥ 2, same size, 8-bit BGR): the statistical model.
+  static BackgroundModel fromFrames(const std::vector<cv::Mat>& frames,
+                                    const SegmentationOptions& options);
+
+  cv::Size size() const { return raw_.size(); }
+  bool statistical() const { return !stat_.empty(); }
+  const cv::Mat& raw() const { return raw_; }            // mean colour, 8-bit BGR, unfiltered
+  const cv::Mat& filtered() const { return filtered_; }  // the same, pre-filtered
+  const cv::Vec3f& boothColour() const { return booth_; }  // unit vector, BGR
+
+ private:
+  friend void segment(const BackgroundModel&, const cv::Mat&, const SegmentationOptions&,
+                      cv::Mat&);
+  cv::Mat raw_;
+  cv::Mat filtered_;
+  // Statistical model only: per pixel μ_c/σ_c² (3), 1/σ_c² (3), 1/Σ(μ_c/σ_c)² and 1/b_i,
+  // interleaved as CV_32FC(8).
+  cv::Mat stat_;
+  cv::Vec3f booth_{1.f, 0.f, 0.f};
+};
+
+// The distortions of one pixel (for tests and diagnostics), in the plate form.
+struct Distortion {
+  float alpha = 1.f;
+  float cd = 0.f;        // raw chromaticity distortion
+  float cd_booth = 0.f;  // after the booth-shadow discount
+};
+Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
+                      const cv::Vec3f& booth_unit);
+
+// Classifies every pixel of `frame_bgr` (same size as the model) into `mask` (CV_8U, 255 =
+// subject). Only the thresholded distortions; no morphology. `mask` is (re)allocated.
+void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
+             const SegmentationOptions& options, cv::Mat& mask);
+
+// Moves the boundary of a cleaned mask to where the unfiltered frame is at least
+// `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the
+// colour of the nearest interior pixel. Works only in a band around the boundary.
+void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                    const SegmentationOptions& options, cv::Mat& mask);
+
+}  // namespace bodybooth::vision

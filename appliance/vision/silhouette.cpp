@@ -1,0 +1,173 @@
+#include "appliance/vision/silhouette.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace bodybooth::vision {
+namespace {
+
+struct Run {
+  int begin;  // first subject column
+  int end;    // one past the last
+};
+
+std::vector<Run> runsOfRow(const cv::Mat& mask, int y, int x0, int x1) {
+  std::vector<Run> runs;
+  const uint8_t* row = mask.ptr<uint8_t>(y);
+  int x = x0;
+  while (x < x1) {
+    while (x < x1 && !row[x]) ++x;
+    if (x >= x1) break;
+    const int begin = x;
+    while (x < x1 && row[x]) ++x;
+    runs.push_back({begin, x});
+  }
+  return runs;
+}
+
+}  // namespace
+
+void SilhouetteOptions::check() const {
+  auto fail = [](const std::string& what) {
+    throw std::invalid_argument("silhouette options: " + what);
+  };
+  for (const auto& [name, v] : {std::pair{"open_px", open_px}, std::pair{"close_px", close_px}}) {
+    if (v < 1 || v % 2 == 0 || v > 31) {
+      fail(std::string(name) + " must be an odd number of pixels from 1 to 31, got " +
+           std::to_string(v));
+    }
+  }
+  if (!(min_area_fraction > 0.0 && min_area_fraction < 1.0)) {
+    fail("min_area_fraction must be in (0, 1)");
+  }
+  if (border_margin_px < 0) {
+    fail("border_margin_px must not be negative");
+  }
+  if (fixed_cut_row && *fixed_cut_row < 0) {
+    fail("fixed_cut_row must not be negative");
+  }
+}
+
+cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
+  cv::Mat m = raw != 0;
+  if (options.open_px > 1) {
+    cv::morphologyEx(m, m, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {options.open_px, options.open_px}));
+  }
+  if (options.close_px > 1) {
+    cv::morphologyEx(
+        m, m, cv::MORPH_CLOSE,
+        cv::getStructuringElement(cv::MORPH_RECT, {options.close_px, options.close_px}));
+  }
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int i = 1; i < n; ++i) {
+    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
+      best = i;
+    }
+  }
+  cv::Mat out = cv::Mat::zeros(raw.size(), CV_8UC1);
+  if (best == 0) {
+    return out;
+  }
+  out.setTo(255, labels == best);
+  // Fill holes: background not 4-connected to the border of the component's box.
+  const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+                     stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  cv::Mat padded;
+  cv::copyMakeBorder(out(box), padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::Mat outside = padded.clone();
+  cv::floodFill(outside, cv::Point(0, 0), 128, nullptr, 0, 0, 4);
+  cv::Mat holes = outside == 0;
+  out(box).setTo(255, holes(cv::Rect(1, 1, box.width, box.height)));
+  return out;
+}
+
+std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
+  // Start a little above the feet, where two legs are two runs, and follow the background
+  // run between them upwards until it closes.
+  const int x0 = bbox.x;
+  const int x1 = bbox.x + bbox.width;
+  const int start = bbox.y + bbox.height - 1 - bbox.height / 10;
+  std::vector<Run> runs = runsOfRow(mask, start, x0, x1);
+  if (runs.size() < 2) {
+    return std::nullopt;
+  }
+  const double centre = bbox.x + bbox.width / 2.0;
+  // The gap nearest the middle of the box.
+  int gap_begin = -1;
+  int gap_end = -1;
+  double best = 1e9;
+  for (size_t i = 0; i + 1 < runs.size(); ++i) {
+    const double mid = (runs[i].end + runs[i + 1].begin) / 2.0;
+    if (std::abs(mid - centre) < best) {
+      best = std::abs(mid - centre);
+      gap_begin = runs[i].end;
+      gap_end = runs[i + 1].begin;
+    }
+  }
+  for (int y = start - 1; y >= bbox.y; --y) {
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    // The background run of this row that overlaps the previous gap.
+    int g0 = -1;
+    int g1 = -1;
+    for (int x = gap_begin; x < gap_end; ++x) {
+      if (!row[x]) {
+        g0 = x;
+        while (g0 > x0 && !row[g0 - 1]) --g0;
+        g1 = x;
+        while (g1 < x1 && !row[g1]) ++g1;
+        break;
+      }
+    }
+    if (g0 < 0 || g0 <= x0 || g1 >= x1) {
+      // Closed (or opened onto the outside, which is no gap between legs).
+      return g0 < 0 ? std::optional<int>(y + 1) : std::nullopt;
+    }
+    gap_begin = g0;
+    gap_end = g1;
+  }
+  return std::nullopt;
+}
+
+SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& options) {
+  SilhouetteResult result;
+  Silhouette s;
+  s.mask = cleanMask(raw, options);
+  const cv::Moments m = cv::moments(s.mask, true);
+  s.area = m.m00;
+  const double min_area = options.min_area_fraction * static_cast<double>(raw.total());
+  if (s.area < min_area) {
+    result.failure = StepFailure{
+        "segmentation", "empty booth: no subject (largest region " +
+                            std::to_string(static_cast<long>(s.area)) + " px, need " +
+                            std::to_string(static_cast<long>(min_area)) + " px; image ≈ plate)"};
+    result.silhouette = std::move(s);
+    return result;
+  }
+  s.bbox = cv::boundingRect(s.mask);
+  s.centroid = {m.m10 / m.m00, m.m01 / m.m00};
+  const int margin = options.border_margin_px;
+  std::string edge;
+  if (s.bbox.x <= margin) edge = "left";
+  if (s.bbox.x + s.bbox.width >= raw.cols - margin) edge = "right";
+  if (s.bbox.y <= margin) edge = "top";
+  if (!edge.empty()) {
+    result.failure = StepFailure{"segmentation", "subject cut off by the frame at the " + edge +
+                                                     " edge (step into the marked spot)"};
+  }
+  if (options.fixed_cut_row) {
+    s.cut_row = *options.fixed_cut_row;
+    s.cut_fixed = true;
+  } else {
+    s.cut_row = findLegGapTop(s.mask, s.bbox);
+  }
+  result.silhouette = std::move(s);
+  return result;
+}
+
+}  // namespace bodybooth::vision

@@ -1,0 +1,52 @@
+// From a raw subject mask to the silhouette (thesis §4.3, §3.2.1): opening and closing, the
+// largest connected component, hole filling, and the cut line below which the body is not
+// modelled — placed for each person where the gap between the legs starts, unless the
+// configuration fixes it.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+
+namespace bodybooth::vision {
+
+struct SilhouetteOptions {
+  int open_px = 3;                  // square structuring element of the opening (px, odd; 1 = off)
+  int close_px = 3;                 // square structuring element of the closing (px, odd; 1 = off)
+  double min_area_fraction = 0.01;  // smallest subject, as a fraction of the image area
+  int border_margin_px = 1;         // a subject this close to the left/right/top edge is cut off
+  std::optional<int> fixed_cut_row;  // cut line fixed by config (px); unset = find the leg gap
+  void check() const;
+};
+
+struct Silhouette {
+  cv::Mat mask;     // CV_8U, 255 = subject, the whole image
+  cv::Rect bbox;    // bounding box of the subject (px)
+  double area = 0;  // px²
+  cv::Point2d centroid;
+  std::optional<int> cut_row;  // first row not modelled; unset when no leg gap was found
+  bool cut_fixed = false;      // cut_row came from the configuration
+};
+
+// The outcome of a vision step: a value, or the step and reason it failed.
+struct StepFailure {
+  std::string step;
+  std::string reason;
+};
+
+// Cleans `raw` (CV_8U, nonzero = subject) into a silhouette. Fails with "empty booth" when
+// no component is large enough and "cut off" when the subject touches the frame.
+struct SilhouetteResult {
+  std::optional<Silhouette> silhouette;
+  std::optional<StepFailure> failure;
+};
+SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& options);
+
+// Morphological clean-up, largest component and hole filling only (no checks).
+cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
+
+// The row where the gap between the legs closes (the crotch), scanning up from the lowest
+// rows of the silhouette; nullopt when the legs show no gap.
+std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox);
+
+}  // namespace bodybooth::vision

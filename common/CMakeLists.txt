@@ -1,0 +1,3 @@
+add_subdirectory(log)
+add_subdirectory(geometry)
+add_subdirectory(scan)

@@ -1,0 +1,3 @@
+bodybooth_library(bodybooth_geometry
+  SOURCES lines.cpp rotation.cpp
+  DEPS Eigen3::Eigen)

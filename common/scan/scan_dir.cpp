@@ -1,0 +1,117 @@
+#include "common/scan/scan_dir.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace bodybooth::scan {
+namespace fs = std::filesystem;
+
+namespace {
+[[noreturn]] void throwErrno(const std::string& what, const fs::path& path) {
+  throw std::runtime_error(what + " " + path.string() + ": " + std::strerror(errno));
+}
+
+class Fd {
+ public:
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  int get() const { return fd_; }
+  int release() { return std::exchange(fd_, -1); }
+
+ private:
+  int fd_;
+};
+}  // namespace
+
+void writeFileAtomic(const fs::path& path, std::string_view bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+    if (fd.get() < 0) throwErrno("cannot create", tmp);
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd.get(), bytes.data() + done, bytes.size() - done);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throwErrno("cannot write", tmp);
+      }
+      done += static_cast<size_t>(n);
+    }
+    if (::fsync(fd.get()) != 0) throwErrno("cannot fsync", tmp);
+    if (::close(fd.release()) != 0) throwErrno("cannot close", tmp);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) throwErrno("cannot rename into", path);
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  Fd dir(::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (dir.get() >= 0) {
+    ::fsync(dir.get());
+  }
+}
+
+void writeManifest(const fs::path& scan_dir, const Manifest& manifest) {
+  writeFileAtomic(scan_dir / kManifestFile, toJson(manifest));
+}
+
+Manifest readManifest(const fs::path& scan_dir) {
+  const fs::path path = scan_dir / kManifestFile;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw ScanFormatError(path.string() + ": cannot open (" + std::strerror(errno) + ")");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  constexpr size_t kMaxManifestBytes = 4u << 20;
+  if (text.str().size() > kMaxManifestBytes) {
+    throw ScanFormatError(path.string() + ": larger than 4 MiB; not a scan manifest");
+  }
+  return manifestFromJson(text.str(), path.string());
+}
+
+void writePng(const fs::path& path, const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  if (image.empty() || !cv::imencode(".png", image, bytes)) {
+    throw std::runtime_error("cannot encode PNG for " + path.string());
+  }
+  writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+cv::Mat readMask(const fs::path& scan_dir, ViewId view, const View& record) {
+  const std::string where = std::string(viewName(view)) + " view mask";
+  if (record.mask.empty()) {
+    throw ScanFormatError(where + ": the manifest names no mask file");
+  }
+  const fs::path path = scan_dir / record.mask;
+  cv::Mat mask = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (mask.empty()) {
+    throw ScanFormatError(where + ": cannot read " + path.string() + " as an image");
+  }
+  if (mask.type() != CV_8UC1) {
+    throw ScanFormatError(where + ": " + path.string() + " is not an 8-bit single-channel image");
+  }
+  if (mask.cols != record.size.width || mask.rows != record.size.height) {
+    throw ScanFormatError(where + ": " + path.string() + " is " + std::to_string(mask.cols) +
+                          "x" + std::to_string(mask.rows) + " but the manifest says " +
+                          std::to_string(record.size.width) + "x" +
+                          std::to_string(record.size.height));
+  }
+  const int nonbinary = cv::countNonZero((mask != 0) & (mask != 255));
+  if (nonbinary > 0) {
+    throw ScanFormatError(where + ": " + path.string() + " has " + std::to_string(nonbinary) +
+                          " pixels that are neither 0 nor 255");
+  }
+  return mask;
+}
+
+}  // namespace bodybooth::scan

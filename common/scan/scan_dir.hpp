@@ -1,0 +1,28 @@
+// A scan package on disk: SCANDIR/manifest.json plus one mask PNG per view (and overlay and
+// colour images). Writes are atomic (write to a temporary, fsync, rename) so that a reader
+// never sees half a file.
+#pragma once
+
+#include <filesystem>
+#include <opencv2/core/mat.hpp>
+
+#include "common/scan/manifest.hpp"
+
+namespace bodybooth::scan {
+
+inline constexpr const char* kManifestFile = "manifest.json";
+
+// Writes `bytes` to `path` atomically; throws std::runtime_error naming the path.
+void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+
+void writeManifest(const std::filesystem::path& scan_dir, const Manifest& manifest);
+// Throws ScanFormatError naming the file and the field that is wrong.
+Manifest readManifest(const std::filesystem::path& scan_dir);
+
+// Writes an 8-bit image as PNG atomically (masks: 0 = background, 255 = subject).
+void writePng(const std::filesystem::path& path, const cv::Mat& image);
+// Reads a view's mask and checks it: present, 8-bit, one channel, only 0 and 255, and the
+// size the manifest states. Throws ScanFormatError naming the view and the file.
+cv::Mat readMask(const std::filesystem::path& scan_dir, ViewId view, const View& record);
+
+}  // namespace bodybooth::scan
