@@ -1,2 +1,39 @@
 include(GoogleTest)
-set(BODYBOOTH_SAMPLE_DIR ${PROJECT_SOURCE_DIR}/tests/data/booth-s1)
+
+# bodybooth_test(NAME SOURCES... DEPS...): one GoogleTest binary per library.
+function(bodybooth_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock
+                                        bodybooth_warnings)
+  target_compile_definitions(${name} PRIVATE
+    BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+bodybooth_test(common_geometry_test SOURCES common/geometry_test.cpp DEPS bodybooth_geometry)
+bodybooth_test(common_scan_test SOURCES common/manifest_test.cpp common/scan_dir_test.cpp
+               DEPS bodybooth_scan)
+bodybooth_test(common_log_test SOURCES common/log_test.cpp DEPS bodybooth_log)
+bodybooth_test(appliance_vision_test
+  SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
+          appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp
+          appliance/vision/skeleton_test.cpp
+  DEPS bodybooth_vision)
+bodybooth_test(appliance_pipeline_test
+  SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
+  DEPS bodybooth_pipeline)
+
+# The command-line contract, run as a user would.
+add_test(NAME cli.appliance_process_sample
+         COMMAND ${CMAKE_COMMAND} -E env $<TARGET_FILE:bodybooth-appliance> process
+                 --capture ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1)
+add_test(NAME cli.appliance_help COMMAND bodybooth-appliance --help)
+add_test(NAME cli.appliance_missing_capture
+         COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
+set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)
+
+if(BODYBOOTH_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -69,7 +69,7 @@ std::vector<cv::Point> decodeChain(const ChainCode& chain) {
 }
 
 std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat& ridge,
-                                         cv::Point from, cv::Point to) {
+                                         cv::Point from, cv::Point to, int gap_radius) {
   const cv::Rect image(0, 0, skeleton.cols, skeleton.rows);
   std::vector<cv::Point> chain{from};
   cv::Mat visited = cv::Mat::zeros(skeleton.size(), CV_8UC1);
@@ -91,12 +91,12 @@ std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat&
         next = q;
       }
     }
-    // 2. A gap: the nearest skeleton pixel in the rectangle between p and the end point.
+    // 2. A gap: the nearest skeleton pixel within the gap radius that is closer to the end.
     if (next.x < 0) {
       const cv::Rect box =
-          cv::Rect(cv::Point(std::min(p.x, to.x), std::min(p.y, to.y)),
-                   cv::Point(std::max(p.x, to.x) + 1, std::max(p.y, to.y) + 1)) & image;
-      int best = 1 << 30;
+          cv::Rect(p.x - gap_radius, p.y - gap_radius, 2 * gap_radius + 1, 2 * gap_radius + 1) &
+          image;
+      int best = gap_radius * gap_radius + 1;
       for (int y = box.y; y < box.y + box.height; ++y) {
         const uint8_t* srow = skeleton.ptr<uint8_t>(y);
         const uint8_t* vrow = visited.ptr<uint8_t>(y);

@@ -37,11 +37,12 @@ std::vector<cv::Point> decodeChain(const ChainCode& chain);
 // `from` (the arm's outer end) to `to` (the shoulder joint). At each pixel the next one is an
 // unvisited 8-neighbour skeleton pixel that moves towards `to` — the one with the largest
 // ridge value in `ridge` (CV_32S or CV_16U distance map, may be empty). Where there is none,
-// the pixel is at a gap: the nearest skeleton pixel inside the rectangle spanned by the
-// current pixel and `to` that is closer to `to` becomes the next point; if there is no such
-// pixel the chain ends at `to`. The result is a list of points, not codes, since a gap step is
+// the pixel is at a gap: the nearest skeleton pixel within `gap_radius` (px) that is closer
+// to `to` becomes the next point (the thesis scans a rectangle towards the shoulder, which
+// assumes the arms' trend; a disc does not, so the elbow below the shoulder line is reached
+// too); if there is no such pixel the chain ends at `to`. The result is a list of points, not codes, since a gap step is
 // longer than one pixel.
 std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat& ridge,
-                                         cv::Point from, cv::Point to);
+                                         cv::Point from, cv::Point to, int gap_radius);
 
 }  // namespace bodybooth::vision

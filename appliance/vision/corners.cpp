@@ -137,7 +137,12 @@ std::vector<Corner> detectCorners(std::span<const cv::Point2d> curve, bool close
     const cv::Point2d in = c[i] - c[*minus];
     const cv::Point2d out = c[*plus] - c[i];
     const double cross = in.x * out.y - in.y * out.x;
-    corners.push_back({i, c[i], a, cross < 0.0 ? +1 : -1});
+    const cv::Point2d u = (c[*minus] - c[i]) / std::hypot(c[*minus].x - c[i].x, c[*minus].y - c[i].y);
+    const cv::Point2d v = (c[*plus] - c[i]) / std::hypot(c[*plus].x - c[i].x, c[*plus].y - c[i].y);
+    cv::Point2d bisector = u + v;
+    const double len = std::hypot(bisector.x, bisector.y);
+    bisector = len > 1e-12 ? bisector / len : cv::Point2d(-u.y, u.x);
+    corners.push_back({i, c[i], a, cross < 0.0 ? +1 : -1, bisector});
   }
   return corners;
 }

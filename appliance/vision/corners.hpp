@@ -28,6 +28,9 @@ struct Corner {
   // Turning direction: +1 when the curve turns counter-clockwise on the screen at the corner
   // (a convex corner of a counter-clockwise boundary), −1 otherwise.
   int turn = 0;
+  // Unit bisector of the triangle arms, pointing into the opening of the angle (for a
+  // boundary: into the background at a concave corner, into the region at a convex one).
+  cv::Point2d bisector;
 };
 
 // Pass 1: the opening angle at every point, 180 where no triangle can be inscribed. A closed

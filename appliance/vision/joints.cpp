@@ -8,6 +8,7 @@
 
 #include "appliance/vision/chain_code.hpp"
 #include "appliance/vision/skeleton.hpp"
+#include "common/geometry/lines.hpp"
 
 namespace bodybooth::vision {
 namespace {
@@ -94,8 +95,11 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
       const double dx = (c.point.x - centre_x) * side.dir;
       if (dx <= 0 || dx > o.torso_half_width * h) continue;
       if (c.point.y >= bottom_row - o.contour_t_arm * h) continue;  // on the bottom line
+      // The armpit's background wedge opens downwards, between the arm and the torso; the
+      // notches beside the neck open upwards.
+      if (c.bisector.y < 0.3) continue;
       if (!inside(mask, static_cast<int>(c.point.x), static_cast<int>(c.point.y - above))) {
-        continue;  // nothing above: a neck or waist notch, not an armpit
+        continue;  // nothing above: no arm
       }
       if (!best || c.point.y > best->point.y) best = &c;
     }
@@ -110,7 +114,28 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
     const cv::Point2d upper(x, run->first);
     out.joints[key(side, "armpit")] = best->point;
     out.joints[key(side, "shoulder_top")] = upper;
-    out.joints[key(side, "shoulder")] = {best->point.x, 0.5 * (best->point.y + upper.y)};
+    // The joint lies on the arm's axis above the armpit: fit a line to the middles of the
+    // arm's vertical runs outside the armpit (beyond a sleeve) and evaluate it at the
+    // armpit's column.
+    std::vector<cv::Point2f> middles;
+    double y_guess = 0.5 * (best->point.y + upper.y);
+    const int k0 = static_cast<int>(std::lround(o.arm_axis_from * h));
+    const int k1 = static_cast<int>(std::lround(o.arm_axis_to * h));
+    for (int k = std::max(k0, 1); k <= k1; ++k) {
+      const auto arm = verticalRun(mask, x + side.dir * k, static_cast<int>(std::lround(y_guess)));
+      if (!arm) break;
+      y_guess = 0.5 * (arm->first + arm->second);
+      middles.emplace_back(static_cast<float>(x + side.dir * k), static_cast<float>(y_guess));
+    }
+    double shoulder_y = 0.5 * (best->point.y + upper.y);
+    if (middles.size() >= 3) {
+      cv::Vec4f fit;
+      cv::fitLine(middles, fit, cv::DIST_L2, 0, 0.01, 0.01);
+      if (std::abs(fit[0]) > 1e-3f) {
+        shoulder_y = fit[3] + (x - fit[2]) * fit[1] / fit[0];
+      }
+    }
+    out.joints[key(side, "shoulder")] = {best->point.x, shoulder_y};
   }
   return true;
 }
@@ -241,6 +266,20 @@ cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, doub
   return best;
 }
 
+// A line fitted to chain points [first, last] as two points on it; nullopt if too few.
+std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::Point>& chain,
+                                                         int first, int last) {
+  first = std::max(first, 0);
+  last = std::min(last, static_cast<int>(chain.size()) - 1);
+  if (last - first < 4) return std::nullopt;
+  std::vector<cv::Point2f> points;
+  for (int i = first; i <= last; ++i) points.emplace_back(chain[i]);
+  cv::Vec4f f;
+  cv::fitLine(points, f, cv::DIST_HUBER, 0, 0.01, 0.01);
+  const geom::Vec2 p(f[2], f[3]);
+  return std::pair{p, p + geom::Vec2(f[0], f[1])};
+}
+
 double silhouetteHeight(const Silhouette& s) { return static_cast<double>(s.bbox.height); }
 
 }  // namespace
@@ -261,6 +300,7 @@ void JointOptions::check() const {
   positive(wrist_window, "wrist_window");
   positive(max_arm_tilt_deg, "max_arm_tilt_deg");
   positive(min_skeleton_px, "min_skeleton_px");
+  positive(skeleton_gap, "skeleton_gap");
   for (double a : {contour_t_angle_deg, skeleton_t_angle_deg}) {
     if (!(a > 0.0 && a < 180.0)) {
       throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");
@@ -389,17 +429,17 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   out.corners = detectCorners(
       contour.points, true, scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
-  if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
-    if (!front_shoulders || !front_shoulders->contains("l_shoulder") ||
-        !front_shoulders->contains("r_shoulder")) {
-      return out;
-    }
-    out.failure.reset();
+  // The subject stands on the same spot as in the front view a few seconds earlier, and the
+  // front view's armpits are the clearer ones (arms horizontal): its shoulders serve here.
+  if (front_shoulders && front_shoulders->contains("l_shoulder") &&
+      front_shoulders->contains("r_shoulder")) {
     out.joints["l_shoulder"] = front_shoulders->at("l_shoulder");
     out.joints["r_shoulder"] = front_shoulders->at("r_shoulder");
-    out.quality.push_back("joint_view_shoulders_from_front_view");
+    out.quality.push_back("shoulders_from_front_view");
+  } else if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o,
+                            out)) {
+    return out;
   }
-
   // Skeleton (§5.1) of the upper body only: the work stays where the person is.
   const cv::Rect roi = cv::boundingRect(mask);
   const cv::Mat distance = chamferDistance34(mask(roi));
@@ -429,17 +469,17 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       return out;
     }
     const std::vector<cv::Point> chain =
-        modifiedChainCode(out.skeleton, full_distance, outer, shoulder);
+        modifiedChainCode(out.skeleton, full_distance, outer, shoulder,
+                          static_cast<int>(std::lround(o.skeleton_gap * h)));
     out.arm_chains.push_back(chain);
     const std::vector<cv::Point2d> points = toDouble(chain);
     const std::vector<Corner> corners = detectCorners(points, false, skeleton_corners);
     out.arm_corners.insert(out.arm_corners.end(), corners.begin(), corners.end());
-    // Wrist: the uppermost corner; elbow: the lowermost (§5.4).
+    // Elbow: the lowermost corner (§5.4). Wrist: the next corner outwards along the chain,
+    // which in the joint view's pose is the top of the rising forearm.
     const Corner* elbow = nullptr;
-    const Corner* wrist = nullptr;
     for (const Corner& c : corners) {
       if (!elbow || c.point.y > elbow->point.y) elbow = &c;
-      if (!wrist || c.point.y < wrist->point.y) wrist = &c;
     }
     if (!elbow) {
       out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
@@ -447,25 +487,63 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
                                                    "forearms up, hands out)"};
       return out;
     }
-    if (wrist == elbow || wrist->index > elbow->index) {
-      // The chain runs from the hand to the shoulder: the wrist must come before the elbow.
-      out.failure = StepFailure{"arm corners", std::string("no wrist corner beyond the ") +
-                                                   side.name + " elbow on the arm skeleton"};
+    const Corner* wrist = nullptr;
+    for (const Corner& c : corners) {
+      if (c.index < elbow->index && (!wrist || c.index > wrist->index)) wrist = &c;
+    }
+    if (!wrist || wrist->point.y >= elbow->point.y) {
+      out.failure = StepFailure{"arm corners", std::string("no wrist corner above the ") +
+                                                   side.name +
+                                                   " elbow on the arm skeleton (raise the forearms)"};
       return out;
     }
-    // Elbow refinement (§5.5): extend S→E' to the boundary at B; C is the middle of E'B.
-    const cv::Point2d e1 = elbow->point;
-    const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
-    cv::Point2d b = e1;
-    for (double t = 1.0; t < h; t += 0.5) {
-      const cv::Point2d p = e1 + t * dir;
-      if (!inside(mask, static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)))) {
-        break;
-      }
-      b = p;
+    // Pose check: a zig-zag arm bends about its middle and the forearm rises.
+    const double reach = norm(cv::Point2d(outer) - s);
+    const double to_elbow = norm(elbow->point - s);
+    if (to_elbow < 0.25 * reach || to_elbow > 0.6 * reach ||
+        elbow->point.y - wrist->point.y < std::sin(15.0 / kDeg) * norm(wrist->point - elbow->point)) {
+      out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
+                                                   " arm skeleton (zig-zag the arms: elbows down, "
+                                                   "forearms up, hands out)"};
+      return out;
     }
-    const cv::Point2d c = 0.5 * (e1 + b);
-    const cv::Point2d w = wrist->point;
+    const cv::Point2d e1 = elbow->point;
+    cv::Point2d c = e1;
+    cv::Point2d w = wrist->point;
+    if (o.elbow_refinement == ElbowRefinement::kThesisMidpoint) {
+      // §5.5: extend S→E' to the boundary at B; C is the middle of E'B.
+      const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
+      cv::Point2d b = e1;
+      for (double t = 1.0; t < h; t += 0.5) {
+        const cv::Point2d p = e1 + t * dir;
+        if (!inside(mask, static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)))) {
+          break;
+        }
+        b = p;
+      }
+      c = 0.5 * (e1 + b);
+    } else {
+      // The corner of a bent tube's medial axis lies inside the bend; the joint is where the
+      // axes of the two straight segments meet (2D line intersection, 2.1.12–13).
+      const int margin = static_cast<int>(std::lround(skeleton_corners.t_arm));
+      const auto upper = fitAxis(chain, elbow->index + margin, static_cast<int>(chain.size()) - 1 - margin);
+      const auto fore = fitAxis(chain, wrist->index + margin, elbow->index - margin);
+      const auto hand = fitAxis(chain, 0, wrist->index - margin);
+      if (upper && fore) {
+        if (const auto x = geom::intersectLines(upper->first, upper->second, fore->first,
+                                                fore->second)) {
+          c = {x->point.x(), x->point.y()};
+        }
+      }
+      if (fore && hand) {
+        if (const auto x = geom::intersectLines(fore->first, fore->second, hand->first,
+                                                hand->second)) {
+          w = {x->point.x(), x->point.y()};
+        }
+      }
+      if (norm(c - e1) > skeleton_corners.t_arm) c = e1;  // nearly straight: keep the corner
+      if (norm(w - wrist->point) > skeleton_corners.t_arm) w = wrist->point;
+    }
     out.joints[key(side, "elbow_skeleton")] = e1;
     out.joints[key(side, "elbow")] = c;
     out.joints[key(side, "wrist")] = w;

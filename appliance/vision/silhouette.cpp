@@ -153,9 +153,13 @@ SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& 
   s.centroid = {m.m10 / m.m00, m.m01 / m.m00};
   const int margin = options.border_margin_px;
   std::string edge;
-  if (s.bbox.x <= margin) edge = "left";
-  if (s.bbox.x + s.bbox.width >= raw.cols - margin) edge = "right";
-  if (s.bbox.y <= margin) edge = "top";
+  if (s.bbox.x <= margin) {
+    edge = "left";
+  } else if (s.bbox.x + s.bbox.width >= raw.cols - margin) {
+    edge = "right";
+  } else if (s.bbox.y <= margin) {
+    edge = "top";
+  }
   if (!edge.empty()) {
     result.failure = StepFailure{"segmentation", "subject cut off by the frame at the " + edge +
                                                      " edge (step into the marked spot)"};

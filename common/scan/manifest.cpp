@@ -92,7 +92,13 @@ class Reader {
     if (!size.is_array() || size.size() != 2) {
       fail(where + ".size", "expected [width, height]");
     }
-    v.size = {positiveInt(size[0], where + ".size[0]"), positiveInt(size[1], where + ".size[1]")};
+    const bool failed = value.contains("error") && !value["error"].is_null();
+    if (failed && size[0] == 0 && size[1] == 0) {
+      v.size = {0, 0};  // a view that failed before its image was read
+    } else {
+      v.size = {positiveInt(size[0], where + ".size[0]"),
+                positiveInt(size[1], where + ".size[1]")};
+    }
     v.mask = fileName(value, where, "mask");
     v.overlay = fileName(value, where, "overlay");
     v.colour = fileName(value, where, "colour");

@@ -41,7 +41,7 @@ struct StepError {
 
 struct View {
   std::string camera;  // "front" | "side"
-  ImageSize size;
+  ImageSize size;        // 0×0 only for a view that failed before its image was read
   std::string mask;     // silhouette PNG in the scan directory; empty if segmentation failed
   std::string overlay;  // human-readable overlay PNG; may be empty
   std::string colour;   // colour image for texture mapping; empty when withheld

@@ -1,0 +1,97 @@
+#include "appliance/vision/corners.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace bodybooth::vision {
+namespace {
+
+// Points every 1 px along a closed polygon.
+std::vector<cv::Point2d> densePolygon(const std::vector<cv::Point2d>& vertices) {
+  std::vector<cv::Point2d> out;
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const cv::Point2d a = vertices[i];
+    const cv::Point2d b = vertices[(i + 1) % vertices.size()];
+    const int n = static_cast<int>(std::ceil(cv::norm(b - a)));
+    for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (double(k) / n));
+  }
+  return out;
+}
+
+TEST(CornersTest, SquareHasFourRightAngles) {
+  const auto curve = densePolygon({{0, 0}, {100, 0}, {100, 100}, {0, 100}});
+  CornerOptions o;
+  o.t_arm = 15;
+  o.t_d = 2;
+  o.t_angle_deg = 120;
+  const auto corners = detectCorners(curve, true, o);
+  ASSERT_EQ(corners.size(), 4u);
+  for (const Corner& c : corners) {
+    EXPECT_NEAR(c.angle_deg, 90.0, 0.5);
+    EXPECT_TRUE((c.point.x == 0 || c.point.x == 100) && (c.point.y == 0 || c.point.y == 100))
+        << c.point.x << "," << c.point.y;
+  }
+}
+
+TEST(CornersTest, TriangleAnglesAndConcavity) {
+  // An arrow-head: convex tip of 2·atan(40/100) and a concave notch.
+  const std::vector<cv::Point2d> v = {{0, 0}, {100, 40}, {0, 80}, {40, 40}};
+  const auto curve = densePolygon(v);
+  CornerOptions o;
+  o.t_arm = 15;
+  o.t_d = 2;
+  o.t_angle_deg = 170;
+  const auto corners = detectCorners(curve, true, o);
+  const int orientation = signedAreaOnScreen(curve) > 0 ? 1 : -1;
+  bool tip = false, notch = false;
+  for (const Corner& c : corners) {
+    if (cv::norm(c.point - cv::Point2d(100, 40)) < 1.5) {
+      tip = true;
+      EXPECT_NEAR(c.angle_deg, 2 * std::atan(40.0 / 100.0) * 180 / std::numbers::pi, 1.0);
+      EXPECT_EQ(c.turn, orientation);
+      EXPECT_LT(c.bisector.x, -0.9);  // into the region, back along the arrow
+    }
+    if (cv::norm(c.point - cv::Point2d(40, 40)) < 1.5) {
+      notch = true;
+      EXPECT_NE(c.turn, orientation);
+      EXPECT_LT(c.bisector.x, -0.9);  // into the background
+    }
+  }
+  EXPECT_TRUE(tip);
+  EXPECT_TRUE(notch);
+}
+
+TEST(CornersTest, FalseTriangleRuleRejectsABump) {
+  // A straight line with a narrow spike: with long arms the triangle at the base would be
+  // sharp, but the spike lies farther than T_d from the arms.
+  std::vector<cv::Point2d> curve;
+  for (int x = 0; x <= 200; ++x) curve.emplace_back(x, 0);
+  std::vector<cv::Point2d> spiked = curve;
+  for (int y = 1; y <= 10; ++y) spiked.insert(spiked.begin() + 101, cv::Point2d(100, y));
+  CornerOptions o;
+  o.t_arm = 30;
+  o.t_d = 3;
+  o.t_angle_deg = 175;
+  EXPECT_TRUE(detectCorners(curve, false, o).empty());
+  const auto angles = openingAngles(spiked, false, o);
+  EXPECT_EQ(angles[95], 180.0);  // the spike is inside the arm: no triangle
+}
+
+TEST(CornersTest, OpenCurveHasNoTrianglesAtItsEnds) {
+  std::vector<cv::Point2d> curve;
+  for (int x = 0; x <= 50; ++x) curve.emplace_back(x, 0);
+  for (int y = 1; y <= 50; ++y) curve.emplace_back(50, y);
+  CornerOptions o;
+  o.t_arm = 10;
+  o.t_angle_deg = 120;
+  const auto angles = openingAngles(curve, false, o);
+  EXPECT_EQ(angles.front(), 180.0);
+  EXPECT_EQ(angles.back(), 180.0);
+  const auto corners = detectCorners(curve, false, o);
+  ASSERT_EQ(corners.size(), 1u);
+  EXPECT_EQ(corners[0].point, cv::Point2d(50, 0));
+}
+
+}  // namespace
+}  // namespace bodybooth::vision

@@ -1,0 +1,116 @@
+#include "appliance/vision/segmentation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <random>
+
+namespace bodybooth::vision {
+namespace {
+
+// The thesis's formulas (§4.1) written out directly, as the reference.
+void reference(const cv::Vec3b& f, const cv::Vec3b& e, double& alpha, double& cd) {
+  const double ee = double(e[0]) * e[0] + double(e[1]) * e[1] + double(e[2]) * e[2];
+  alpha = (double(f[0]) * e[0] + double(f[1]) * e[1] + double(f[2]) * e[2]) / ee;
+  cd = std::sqrt(std::pow(f[0] - alpha * e[0], 2) + std::pow(f[1] - alpha * e[1], 2) +
+                 std::pow(f[2] - alpha * e[2], 2));
+}
+
+TEST(SegmentationTest, DistortionsMatchTheThesisFormulas) {
+  std::mt19937 rng(4);
+  const cv::Vec3f booth(0.9f, 0.4f, 0.2f);
+  for (int i = 0; i < 2000; ++i) {
+    const cv::Vec3b f(rng() % 256, rng() % 256, rng() % 256);
+    const cv::Vec3b e(1 + rng() % 255, 1 + rng() % 255, 1 + rng() % 255);
+    double alpha = 0, cd = 0;
+    reference(f, e, alpha, cd);
+    const Distortion d = distortion(f, e, booth / cv::norm(booth));
+    EXPECT_NEAR(d.alpha, alpha, 1e-4 * std::max(1.0, alpha));
+    EXPECT_NEAR(d.cd, cd, 2e-2 + 1e-4 * cd);
+    EXPECT_LE(d.cd_booth, d.cd + 1e-3f);
+  }
+}
+
+TEST(SegmentationTest, KnownColours) {
+  const cv::Vec3f blue(1, 0, 0);  // BGR
+  // Same colour: α = 1, CD = 0. Half as bright: α = 0.5, CD = 0 (a grey shadow).
+  EXPECT_NEAR(distortion({200, 80, 40}, {200, 80, 40}, blue).alpha, 1.f, 1e-6);
+  EXPECT_NEAR(distortion({100, 40, 20}, {200, 80, 40}, blue).alpha, 0.5f, 1e-6);
+  EXPECT_NEAR(distortion({100, 40, 20}, {200, 80, 40}, blue).cd, 0.f, 1e-3);
+  // White on blue: large CD.
+  EXPECT_GT(distortion({230, 230, 230}, {200, 80, 40}, blue).cd, 100.f);
+  // A darker pixel shifted towards blue is a booth shadow: the shift is discounted...
+  const Distortion shadow = distortion({110, 30, 10}, {150, 140, 140}, blue);
+  EXPECT_GT(shadow.cd, 30.f);
+  EXPECT_LT(shadow.cd_booth, 0.5f * shadow.cd);
+  // ...but a darker pixel shifted towards red is not.
+  const Distortion red = distortion({60, 70, 110}, {150, 140, 140}, blue);
+  EXPECT_NEAR(red.cd_booth, red.cd, 1e-3);
+}
+
+TEST(SegmentationTest, PlateSegmentationFindsAPlantedSubject) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.f, 2.f);
+  cv::Mat plate(120, 160, CV_8UC3);
+  plate.forEach<cv::Vec3b>([&](cv::Vec3b& p, const int*) {
+    p = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
+                  cv::saturate_cast<uint8_t>(70 + noise(rng)),
+                  cv::saturate_cast<uint8_t>(35 + noise(rng)));
+  });
+  cv::Mat frame = plate.clone();
+  frame(cv::Rect(40, 30, 50, 60)).setTo(cv::Vec3b(190, 200, 210));  // a white shirt
+  frame(cv::Rect(100, 30, 20, 60)) *= 0.7;                           // a shadow
+  SegmentationOptions o;
+  o.check();
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  cv::Mat mask;
+  segment(model, frame, o, mask);
+  const cv::Rect inner(42, 32, 46, 56);
+  EXPECT_EQ(cv::countNonZero(mask(inner)), inner.area());
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(102, 32, 16, 56))), 0) << "shadow is subject";
+  EXPECT_LT(cv::countNonZero(mask), 50 * 60 + 2 * (50 + 60) * 2);
+}
+
+TEST(SegmentationTest, StatisticalModelNormalisesByEachPixelsSpread) {
+  std::mt19937 rng(3);
+  // Left half of the booth is noisy (σ = 12), right half quiet (σ = 1).
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < 12; ++k) {
+    cv::Mat f(40, 80, CV_8UC3);
+    for (int y = 0; y < 40; ++y) {
+      for (int x = 0; x < 80; ++x) {
+        std::normal_distribution<float> n(0.f, x < 40 ? 12.f : 1.f);
+        f.at<cv::Vec3b>(y, x) =
+            cv::Vec3b(cv::saturate_cast<uint8_t>(160 + n(rng)), cv::saturate_cast<uint8_t>(80 + n(rng)),
+                      cv::saturate_cast<uint8_t>(60 + n(rng)));
+      }
+    }
+    frames.push_back(f);
+  }
+  SegmentationOptions o;
+  o.prefilter_px = 1;
+  o.chroma_threshold = 5.f;  // in units of b_i
+  const BackgroundModel model = BackgroundModel::fromFrames(frames, o);
+  ASSERT_TRUE(model.statistical());
+  // A colour change of ~14 DN: within the noise on the left, far outside it on the right.
+  cv::Mat frame(40, 80, CV_8UC3, cv::Scalar(160, 90, 50));
+  cv::Mat mask;
+  segment(model, frame, o, mask);
+  EXPECT_LT(cv::countNonZero(mask(cv::Rect(0, 0, 40, 40))), 40 * 40 / 10);
+  EXPECT_GT(cv::countNonZero(mask(cv::Rect(40, 0, 40, 40))), 40 * 40 * 9 / 10);
+  EXPECT_THROW(BackgroundModel::fromFrames({frames[0]}, o), std::invalid_argument);
+}
+
+TEST(SegmentationTest, RejectsBadInput) {
+  SegmentationOptions o;
+  const BackgroundModel model = BackgroundModel::fromPlate(cv::Mat(10, 10, CV_8UC3), o);
+  cv::Mat mask;
+  EXPECT_THROW(segment(model, cv::Mat(12, 10, CV_8UC3), o, mask), std::invalid_argument);
+  EXPECT_THROW(segment(model, cv::Mat(10, 10, CV_8UC1), o, mask), std::invalid_argument);
+  EXPECT_THROW(BackgroundModel::fromPlate(cv::Mat(), o), std::invalid_argument);
+  o.prefilter_px = 2;
+  EXPECT_THROW(o.check(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace bodybooth::vision

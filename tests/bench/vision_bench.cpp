@@ -1,0 +1,154 @@
+// Vision benchmarks on the sample booth at 1280×960 and upscaled to 1920×1080, each beside a
+// floor measured in the same run: a memcpy of the same image bytes, and OpenCV's MOG2
+// background subtractor on the same frames. Run:
+//   build/release/tests/bench/vision_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "appliance/vision/joints.hpp"
+#include "appliance/vision/segmentation.hpp"
+#include "appliance/vision/silhouette.hpp"
+#include "appliance/vision/skeleton.hpp"
+
+namespace {
+using namespace bodybooth::vision;
+
+struct Frames {
+  cv::Mat plate;
+  cv::Mat tpose;
+  cv::Mat joint;
+};
+
+const Frames& frames(int width) {
+  static std::map<int, Frames> cache;
+  auto it = cache.find(width);
+  if (it != cache.end()) return it->second;
+  const std::string dir = std::string(BODYBOOTH_SAMPLE_DIR) + "/images/";
+  Frames f{cv::imread(dir + "background_front.jpg"), cv::imread(dir + "tpose_front.jpg"),
+           cv::imread(dir + "joint_front.jpg")};
+  if (width == 1920) {
+    // 1920×1080: scale to 1440×1080 and pad the sides with the plate's edge.
+    for (cv::Mat* m : {&f.plate, &f.tpose, &f.joint}) {
+      cv::Mat scaled;
+      cv::resize(*m, scaled, {1440, 1080}, 0, 0, cv::INTER_LINEAR);
+      cv::copyMakeBorder(scaled, *m, 0, 0, 240, 240, cv::BORDER_REPLICATE);
+    }
+  }
+  return cache.emplace(width, std::move(f)).first->second;
+}
+
+void BM_MemcpyFloor(benchmark::State& state) {
+  const cv::Mat& src = frames(static_cast<int>(state.range(0))).tpose;
+  cv::Mat dst(src.size(), src.type());
+  for (auto _ : state) {
+    std::memcpy(dst.data, src.data, src.total() * src.elemSize());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * src.total() * src.elemSize());
+}
+
+void BM_Segmentation(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions o;
+  o.prefilter_px = static_cast<int>(state.range(1));
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, o);
+  cv::Mat mask;
+  for (auto _ : state) {
+    segment(model, f.tpose, o, mask);
+    benchmark::DoNotOptimize(mask.data);
+  }
+  state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
+}
+
+void BM_Mog2(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  auto mog = cv::createBackgroundSubtractorMOG2(500, 16.0, false);
+  cv::Mat mask;
+  mog->apply(f.plate, mask, 1.0);
+  for (auto _ : state) {
+    mog->apply(f.tpose, mask, 0.0);
+    benchmark::DoNotOptimize(mask.data);
+  }
+}
+
+void BM_Silhouette(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions so;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  cv::Mat raw;
+  segment(model, f.tpose, so, raw);
+  SilhouetteOptions o;
+  for (auto _ : state) {
+    cv::Mat cleaned = cleanMask(raw, o);
+    refineBoundary(model, f.tpose, so, cleaned);
+    benchmark::DoNotOptimize(extractSilhouette(cleaned, o));
+  }
+}
+
+void BM_ChamferSkeleton(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions so;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  cv::Mat raw;
+  segment(model, f.joint, so, raw);
+  const cv::Mat mask = cleanMask(raw, SilhouetteOptions{});
+  const cv::Rect roi = cv::boundingRect(mask);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(localMaxima(chamferDistance34(mask(roi)), 6).data);
+  }
+}
+
+void BM_CvDistanceTransformFullFrame(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions so;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  cv::Mat raw;
+  segment(model, f.joint, so, raw);
+  cv::Mat dist;
+  for (auto _ : state) {
+    cv::distanceTransform(raw, dist, cv::DIST_L2, 3);
+    benchmark::DoNotOptimize(dist.data);
+  }
+}
+
+// The whole per-view pipeline, segmentation to joints, for the front view with arm lengths.
+void BM_FrontViewPipeline(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions so;
+  SilhouetteOptions sil;
+  JointOptions jo;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  const double scale = f.tpose.rows / 960.0;
+  BodyParameters body;
+  body.left = ArmLengths{74.0 * scale, 77.0 * scale, 58.0 * scale};
+  body.right = body.left;
+  cv::Mat raw;
+  for (auto _ : state) {
+    segment(model, f.tpose, so, raw);
+    cv::Mat cleaned = cleanMask(raw, sil);
+    refineBoundary(model, f.tpose, so, cleaned);
+    const SilhouetteResult s = extractSilhouette(cleaned, sil);
+    benchmark::DoNotOptimize(analyseTPose(*s.silhouette, &body, jo));
+  }
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  b->Arg(1280)->Arg(1920)->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_MemcpyFloor)->Apply(sizes);
+BENCHMARK(BM_Segmentation)->Args({1280, 3})->Args({1920, 3})->Args({1920, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Mog2)->Apply(sizes);
+BENCHMARK(BM_Silhouette)->Apply(sizes);
+BENCHMARK(BM_ChamferSkeleton)->Apply(sizes);
+BENCHMARK(BM_CvDistanceTransformFullFrame)->Apply(sizes);
+BENCHMARK(BM_FrontViewPipeline)->Apply(sizes);
+
+}  // namespace
+
+BENCHMARK_MAIN();
