@@ -29,7 +29,8 @@ int runProcess(const fs::path& capture, const fs::path& out, bool keep_colour) {
     std::cout << "  " << std::left << std::setw(10) << scan::viewName(id) << " "
               << (view.error ? "FAILED" : "ok    ") << " " << std::setw(3) << view.joints.size()
               << " points";
-    if (!view.overlay.empty()) std::cout << "  overlay " << view.overlay;
+    if (!view.overlay.empty())
+      std::cout << "  overlay " << view.overlay;
     std::cout << "\n";
   }
   if (!m.body.empty()) {
@@ -62,17 +63,20 @@ int main(int argc, char** argv) {
   fs::path capture;
   fs::path out;
   bool no_colour = false;
-  CLI::App* process = app.add_subcommand(
-      "process", "turn a capture directory (images/background_*.jpg, tpose_*, joint_front, "
-                 "armsside_front) into a scan package");
+  CLI::App* process =
+      app.add_subcommand("process",
+                         "turn a capture directory (images/background_*.jpg, tpose_*, joint_front, "
+                         "armsside_front) into a scan package");
   process->add_option("--capture", capture, "capture directory")->required();
   process->add_option("--out", out, "scan package directory to write")->required();
   process->add_flag("--no-colour", no_colour, "do not ship colour images (privacy setting)");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (!log_levels.empty()) log::setLogLevels(log_levels);
-    if (*process) return runProcess(capture, out, !no_colour);
+    if (!log_levels.empty())
+      log::setLogLevels(log_levels);
+    if (*process)
+      return runProcess(capture, out, !no_colour);
   } catch (const std::exception& e) {
     std::cerr << "bodybooth-appliance: " << e.what() << "\n";
     return 1;

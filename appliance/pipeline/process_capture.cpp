@@ -17,20 +17,28 @@ namespace {
 
 std::string viewLabel(ViewId v) {
   switch (v) {
-    case ViewId::Front: return "front view";
-    case ViewId::Side: return "side view";
-    case ViewId::Joint: return "joint view";
-    case ViewId::ArmsSide: return "arms-side view";
+    case ViewId::Front:
+      return "front view";
+    case ViewId::Side:
+      return "side view";
+    case ViewId::Joint:
+      return "joint view";
+    case ViewId::ArmsSide:
+      return "arms-side view";
   }
   return "view";
 }
 
 const char* captureFileName(ViewId v) {
   switch (v) {
-    case ViewId::Front: return "tpose_front.jpg";
-    case ViewId::Side: return "tpose_side.jpg";
-    case ViewId::Joint: return "joint_front.jpg";
-    case ViewId::ArmsSide: return "armsside_front.jpg";
+    case ViewId::Front:
+      return "tpose_front.jpg";
+    case ViewId::Side:
+      return "tpose_side.jpg";
+    case ViewId::Joint:
+      return "joint_front.jpg";
+    case ViewId::ArmsSide:
+      return "armsside_front.jpg";
   }
   return "";
 }
@@ -135,9 +143,12 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     if (sil.silhouette) {
       record.mask = std::string(scan::viewName(v)) + "_mask.png";
       scan::writePng(out_dir / record.mask, sil.silhouette->mask);
-      if (sil.silhouette->cut_row) record.cut_row = *sil.silhouette->cut_row;
-      if (sil.silhouette->cut_fixed) record.quality.push_back("cut_line_fixed_by_config");
-      if (!sil.silhouette->cut_row && v != ViewId::Side) record.quality.push_back("no_leg_gap");
+      if (sil.silhouette->cut_row)
+        record.cut_row = *sil.silhouette->cut_row;
+      if (sil.silhouette->cut_fixed)
+        record.quality.push_back("cut_line_fixed_by_config");
+      if (!sil.silhouette->cut_row && v != ViewId::Side)
+        record.quality.push_back("no_leg_gap");
     }
     if (sil.failure) {
       fail(v, sil.failure->step, sil.failure->reason);
@@ -157,10 +168,12 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     return it != outcomes.end() && it->second.silhouette && !it->second.analysis.failure;
   };
   auto analyse = [&](ViewId v, auto&& fn) {
-    if (!ready(v)) return;
+    if (!ready(v))
+      return;
     ViewOutcome& o = outcomes[v];
     o.analysis = fn(*o.silhouette);
-    if (o.analysis.failure) fail(v, o.analysis.failure->step, o.analysis.failure->reason);
+    if (o.analysis.failure)
+      fail(v, o.analysis.failure->step, o.analysis.failure->reason);
   };
 
   // Front view first (shoulders), then the joint view (arm lengths), then the arms in the
@@ -176,22 +189,24 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   });
   if (body.left && body.right) {
     for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
-      if (v == ViewId::Front && outcomes[v].analysis.failure) continue;
+      if (v == ViewId::Front && outcomes[v].analysis.failure)
+        continue;
       analyse(v, [&](const vision::Silhouette& s) {
         return vision::analyseTPose(s, &body, options.joints);
       });
     }
   } else {
     for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
-      if (ready(v)) fail(v, "arm joints", "no arm lengths (the joint view failed)");
+      if (ready(v))
+        fail(v, "arm joints", "no arm lengths (the joint view failed)");
     }
   }
-  analyse(ViewId::Side, [&](const vision::Silhouette& s) {
-    return vision::analyseSideView(s, options.joints);
-  });
+  analyse(ViewId::Side,
+          [&](const vision::Silhouette& s) { return vision::analyseSideView(s, options.joints); });
 
   for (const auto& [side, lengths] : {std::pair{"l_", body.left}, std::pair{"r_", body.right}}) {
-    if (!lengths) continue;
+    if (!lengths)
+      continue;
     manifest.body[std::string(side) + "upper_arm_px"] = lengths->upper_px;
     manifest.body[std::string(side) + "lower_arm_px"] = lengths->lower_px;
     manifest.body[std::string(side) + "hand_px"] = lengths->hand_px;
@@ -200,16 +215,16 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   for (const ViewId v : scan::kAllViews) {
     scan::View& record = manifest.views[v];
     const auto it = outcomes.find(v);
-    if (it == outcomes.end()) continue;
+    if (it == outcomes.end())
+      continue;
     const ViewOutcome& o = it->second;
     for (const auto& [name, p] : o.analysis.joints) {
       record.joints[name] = Eigen::Vector2d(p.x, p.y);
     }
     record.quality.insert(record.quality.end(), o.analysis.quality.begin(),
                           o.analysis.quality.end());
-    const cv::Mat overlay =
-        vision::drawOverlay(capture.views.at(v), o.silhouette ? &*o.silhouette : nullptr,
-                            o.analysis, viewLabel(v));
+    const cv::Mat overlay = vision::drawOverlay(
+        capture.views.at(v), o.silhouette ? &*o.silhouette : nullptr, o.analysis, viewLabel(v));
     record.overlay = std::string(scan::viewName(v)) + "_overlay.png";
     scan::writePng(out_dir / record.overlay, overlay);
   }

@@ -44,7 +44,6 @@ scan::Manifest processCapture(const CaptureImages& capture, const std::filesyste
                               std::vector<scan::StepError> load_errors = {});
 
 // The file of a view inside a capture directory, e.g. images/tpose_front.jpg.
-std::filesystem::path captureImagePath(const std::filesystem::path& capture_dir,
-                                       scan::ViewId view);
+std::filesystem::path captureImagePath(const std::filesystem::path& capture_dir, scan::ViewId view);
 
 }  // namespace bodybooth::pipeline

@@ -6,12 +6,13 @@
 
 namespace bodybooth::vision {
 namespace {
-const std::array<cv::Point, 8> kSteps = {cv::Point(1, 0),  cv::Point(1, -1), cv::Point(0, -1),
-                                             cv::Point(-1, -1), cv::Point(-1, 0), cv::Point(-1, 1),
-                                             cv::Point(0, 1),  cv::Point(1, 1)};
+const std::array<cv::Point, 8> kSteps = {cv::Point(1, 0),   cv::Point(1, -1), cv::Point(0, -1),
+                                         cv::Point(-1, -1), cv::Point(-1, 0), cv::Point(-1, 1),
+                                         cv::Point(0, 1),   cv::Point(1, 1)};
 
 double ridgeAt(const cv::Mat& ridge, cv::Point p) {
-  if (ridge.empty()) return 0.0;
+  if (ridge.empty())
+    return 0.0;
   return ridge.type() == CV_32S ? ridge.at<int>(p) : ridge.at<uint16_t>(p);
 }
 
@@ -21,11 +22,14 @@ int squaredDistance(cv::Point a, cv::Point b) {
 }
 }  // namespace
 
-cv::Point chainStep(uint8_t code) { return kSteps[code & 7u]; }
+cv::Point chainStep(uint8_t code) {
+  return kSteps[code & 7u];
+}
 
 uint8_t chainCodeOf(cv::Point step) {
   for (uint8_t c = 0; c < 8; ++c) {
-    if (kSteps[c] == step) return c;
+    if (kSteps[c] == step)
+      return c;
   }
   assert(false && "not a unit step");
   return 0;
@@ -50,7 +54,8 @@ ChainCode boundaryChain(const cv::Mat& mask) {
   chain.codes.reserve(c.size());
   for (size_t i = 0; i < c.size(); ++i) {
     const cv::Point next = c[(i + 1) % c.size()];
-    if (next == c[i]) continue;  // a one-pixel region
+    if (next == c[i])
+      continue;  // a one-pixel region
     chain.codes.push_back(chainCodeOf(next - c[i]));
   }
   return chain;
@@ -83,10 +88,13 @@ std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat&
     double best_ridge = -1.0;
     for (const cv::Point& s : kSteps) {
       const cv::Point q = p + s;
-      if (!image.contains(q) || !skeleton.at<uint8_t>(q) || visited.at<uint8_t>(q)) continue;
-      if ((q - p).dot(to - p) <= 0) continue;  // against the trend of the arm
+      if (!image.contains(q) || !skeleton.at<uint8_t>(q) || visited.at<uint8_t>(q))
+        continue;
+      if ((q - p).dot(to - p) <= 0)
+        continue;  // against the trend of the arm
       const double r = ridgeAt(ridge, q);
-      if (r > best_ridge || (r == best_ridge && squaredDistance(q, to) < squaredDistance(next, to))) {
+      if (r > best_ridge ||
+          (r == best_ridge && squaredDistance(q, to) < squaredDistance(next, to))) {
         best_ridge = r;
         next = q;
       }
@@ -101,9 +109,11 @@ std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat&
         const uint8_t* srow = skeleton.ptr<uint8_t>(y);
         const uint8_t* vrow = visited.ptr<uint8_t>(y);
         for (int x = box.x; x < box.x + box.width; ++x) {
-          if (!srow[x] || vrow[x]) continue;
+          if (!srow[x] || vrow[x])
+            continue;
           const cv::Point q(x, y);
-          if (squaredDistance(q, to) >= dist_now) continue;
+          if (squaredDistance(q, to) >= dist_now)
+            continue;
           const int d = squaredDistance(q, p);
           if (d < best) {
             best = d;

@@ -40,8 +40,8 @@ std::vector<cv::Point> decodeChain(const ChainCode& chain);
 // the pixel is at a gap: the nearest skeleton pixel within `gap_radius` (px) that is closer
 // to `to` becomes the next point (the thesis scans a rectangle towards the shoulder, which
 // assumes the arms' trend; a disc does not, so the elbow below the shoulder line is reached
-// too); if there is no such pixel the chain ends at `to`. The result is a list of points, not codes, since a gap step is
-// longer than one pixel.
+// too); if there is no such pixel the chain ends at `to`. The result is a list of points, not
+// codes, since a gap step is longer than one pixel.
 std::vector<cv::Point> modifiedChainCode(const cv::Mat& skeleton, const cv::Mat& ridge,
                                          cv::Point from, cv::Point to, int gap_radius);
 

@@ -24,8 +24,10 @@ class Curve {
   // Index i + step, wrapped for a closed curve; nullopt past the ends of an open one.
   std::optional<int> offset(int i, int step) const {
     const int j = i + step;
-    if (closed_) return ((j % size()) + size()) % size();
-    if (j < 0 || j >= size()) return std::nullopt;
+    if (closed_)
+      return ((j % size()) + size()) % size();
+    if (j < 0 || j >= size())
+      return std::nullopt;
     return j;
   }
   const cv::Point2d& operator[](int i) const { return points_[static_cast<size_t>(i)]; }
@@ -42,9 +44,11 @@ std::optional<int> armEnd(const Curve& c, int i, int dir, const CornerOptions& o
   const int max_steps = c.size() / 2;
   for (int k = 1; k <= max_steps; ++k) {
     const auto j = c.offset(i, dir * k);
-    if (!j) return std::nullopt;
+    if (!j)
+      return std::nullopt;
     const cv::Point2d d = c[*j] - c[i];
-    if (d.dot(d) < t2) continue;
+    if (d.dot(d) < t2)
+      continue;
     for (int m = 1; m < k; ++m) {
       if (distanceToSegment(c[*c.offset(i, dir * m)], c[i], c[*j]) > o.t_d) {
         return std::nullopt;
@@ -63,8 +67,10 @@ double angleDeg(const cv::Point2d& a, const cv::Point2d& b) {
 }  // namespace
 
 void CornerOptions::check() const {
-  if (!(t_arm >= 2.0)) throw std::invalid_argument("corner options: t_arm must be ≥ 2 px");
-  if (!(t_d > 0.0)) throw std::invalid_argument("corner options: t_d must be > 0 px");
+  if (!(t_arm >= 2.0))
+    throw std::invalid_argument("corner options: t_arm must be ≥ 2 px");
+  if (!(t_d > 0.0))
+    throw std::invalid_argument("corner options: t_d must be > 0 px");
   if (!(t_angle_deg > 0.0 && t_angle_deg < 180.0)) {
     throw std::invalid_argument("corner options: t_angle_deg must be in (0, 180)");
   }
@@ -76,7 +82,8 @@ void CornerOptions::check() const {
 std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points) {
   std::vector<cv::Point2d> out;
   out.reserve(points.size());
-  for (const cv::Point& p : points) out.emplace_back(p.x, p.y);
+  for (const cv::Point& p : points)
+    out.emplace_back(p.x, p.y);
   return out;
 }
 
@@ -98,9 +105,11 @@ std::vector<double> openingAngles(std::span<const cv::Point2d> curve, bool close
   std::vector<double> angles(curve.size(), 180.0);
   for (int i = 0; i < c.size(); ++i) {
     const auto minus = armEnd(c, i, -1, options);
-    if (!minus) continue;
+    if (!minus)
+      continue;
     const auto plus = armEnd(c, i, +1, options);
-    if (!plus) continue;
+    if (!plus)
+      continue;
     angles[static_cast<size_t>(i)] = angleDeg(c[*minus] - c[i], c[*plus] - c[i]);
   }
   return angles;
@@ -114,30 +123,36 @@ std::vector<Corner> detectCorners(std::span<const cv::Point2d> curve, bool close
   std::vector<Corner> corners;
   for (int i = 0; i < c.size(); ++i) {
     const double a = angles[static_cast<size_t>(i)];
-    if (a >= options.t_angle_deg) continue;
+    if (a >= options.t_angle_deg)
+      continue;
     bool minimum = true;
     for (int dir : {-1, +1}) {
       double arc = 0.0;
       int prev = i;
       for (int k = 1; minimum && k < c.size(); ++k) {
         const auto j = c.offset(i, dir * k);
-        if (!j) break;
+        if (!j)
+          break;
         const cv::Point2d d = c[*j] - c[prev];
         arc += std::sqrt(d.dot(d));
-        if (arc > window) break;
+        if (arc > window)
+          break;
         prev = *j;
         const double aj = angles[static_cast<size_t>(*j)];
         // Strictly sharper neighbours win; on a plateau the first point (in curve order) wins.
-        if (aj < a || (aj == a && dir < 0)) minimum = false;
+        if (aj < a || (aj == a && dir < 0))
+          minimum = false;
       }
     }
-    if (!minimum) continue;
+    if (!minimum)
+      continue;
     const auto minus = armEnd(c, i, -1, options);
     const auto plus = armEnd(c, i, +1, options);
     const cv::Point2d in = c[i] - c[*minus];
     const cv::Point2d out = c[*plus] - c[i];
     const double cross = in.x * out.y - in.y * out.x;
-    const cv::Point2d u = (c[*minus] - c[i]) / std::hypot(c[*minus].x - c[i].x, c[*minus].y - c[i].y);
+    const cv::Point2d u =
+        (c[*minus] - c[i]) / std::hypot(c[*minus].x - c[i].x, c[*minus].y - c[i].y);
     const cv::Point2d v = (c[*plus] - c[i]) / std::hypot(c[*plus].x - c[i].x, c[*plus].y - c[i].y);
     cv::Point2d bisector = u + v;
     const double len = std::hypot(bisector.x, bisector.y);

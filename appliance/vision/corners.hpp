@@ -12,8 +12,8 @@
 namespace bodybooth::vision {
 
 struct CornerOptions {
-  double t_arm = 20.0;        // shortest triangle arm (px)
-  double t_d = 4.0;           // largest distance of the curve from a triangle arm (px)
+  double t_arm = 20.0;         // shortest triangle arm (px)
+  double t_d = 4.0;            // largest distance of the curve from a triangle arm (px)
   double t_angle_deg = 150.0;  // widest opening angle that is a corner (degrees)
   // Points within this arc length of a corner on either side must not be sharper (px);
   // 0 = t_arm.

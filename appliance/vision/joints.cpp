@@ -24,13 +24,17 @@ struct Side {
 constexpr Side kLeft{"l_", "left", +1};
 constexpr Side kRight{"r_", "right", -1};
 
-std::string key(const Side& s, const char* joint) { return std::string(s.prefix) + joint; }
+std::string key(const Side& s, const char* joint) {
+  return std::string(s.prefix) + joint;
+}
 
 bool inside(const cv::Mat& mask, int x, int y) {
   return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x) != 0;
 }
 
-double norm(const cv::Point2d& p) { return std::sqrt(p.dot(p)); }
+double norm(const cv::Point2d& p) {
+  return std::sqrt(p.dot(p));
+}
 
 cv::Mat cutMask(const Silhouette& s) {
   cv::Mat m = s.mask.clone();
@@ -42,21 +46,27 @@ cv::Mat cutMask(const Silhouette& s) {
 
 // The vertical run of subject pixels through (x, y); {top, bottom} inclusive, or nullopt.
 std::optional<std::pair<int, int>> verticalRun(const cv::Mat& mask, int x, int y) {
-  if (!inside(mask, x, y)) return std::nullopt;
+  if (!inside(mask, x, y))
+    return std::nullopt;
   int top = y;
   int bottom = y;
-  while (inside(mask, x, top - 1)) --top;
-  while (inside(mask, x, bottom + 1)) ++bottom;
+  while (inside(mask, x, top - 1))
+    --top;
+  while (inside(mask, x, bottom + 1))
+    ++bottom;
   return std::pair{top, bottom};
 }
 
 // The horizontal run through (x, y); {left, right} inclusive, or nullopt.
 std::optional<std::pair<int, int>> horizontalRun(const cv::Mat& mask, int x, int y) {
-  if (!inside(mask, x, y)) return std::nullopt;
+  if (!inside(mask, x, y))
+    return std::nullopt;
   int left = x;
   int right = x;
-  while (inside(mask, left - 1, y)) --left;
-  while (inside(mask, right + 1, y)) ++right;
+  while (inside(mask, left - 1, y))
+    --left;
+  while (inside(mask, right + 1, y))
+    ++right;
   return std::pair{left, right};
 }
 
@@ -91,17 +101,22 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
   for (const Side& side : {kLeft, kRight}) {
     const Corner* best = nullptr;
     for (const Corner& c : corners) {
-      if (c.turn == contour.orientation) continue;  // convex
+      if (c.turn == contour.orientation)
+        continue;  // convex
       const double dx = (c.point.x - centre_x) * side.dir;
-      if (dx <= 0 || dx > o.torso_half_width * h) continue;
-      if (c.point.y >= bottom_row - o.contour_t_arm * h) continue;  // on the bottom line
+      if (dx <= 0 || dx > o.torso_half_width * h)
+        continue;
+      if (c.point.y >= bottom_row - o.contour_t_arm * h)
+        continue;  // on the bottom line
       // The armpit's background wedge opens downwards, between the arm and the torso; the
       // notches beside the neck open upwards.
-      if (c.bisector.y < 0.3) continue;
+      if (c.bisector.y < 0.3)
+        continue;
       if (!inside(mask, static_cast<int>(c.point.x), static_cast<int>(c.point.y - above))) {
         continue;  // nothing above: no arm
       }
-      if (!best || c.point.y > best->point.y) best = &c;
+      if (!best || c.point.y > best->point.y)
+        best = &c;
     }
     if (!best) {
       out.failure = StepFailure{"armpits", std::string("no armpit corner on the ") + side.name +
@@ -123,7 +138,8 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
     const int k1 = static_cast<int>(std::lround(o.arm_axis_to * h));
     for (int k = std::max(k0, 1); k <= k1; ++k) {
       const auto arm = verticalRun(mask, x + side.dir * k, static_cast<int>(std::lround(y_guess)));
-      if (!arm) break;
+      if (!arm)
+        break;
       y_guess = 0.5 * (arm->first + arm->second);
       middles.emplace_back(static_cast<float>(x + side.dir * k), static_cast<float>(y_guess));
     }
@@ -159,9 +175,11 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
       // Follow the run if the centre drifted off it by a pixel or two.
       for (int dx : {-1, 1, -2, 2}) {
         run = horizontalRun(mask, x + dx, y);
-        if (run) break;
+        if (run)
+          break;
       }
-      if (!run) break;
+      if (!run)
+        break;
     }
     slices.push_back({y, run->first, run->second});
     x = (run->first + run->second) / 2;
@@ -175,12 +193,15 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
   // Widest row of the head, then the narrowest row below it (above lowest_row).
   const Slice* widest = nullptr;
   for (const Slice& s : slices) {
-    if (s.y <= head_limit && (!widest || s.width() > widest->width())) widest = &s;
+    if (s.y <= head_limit && (!widest || s.width() > widest->width()))
+      widest = &s;
   }
   const Slice* narrowest = nullptr;
   for (const Slice& s : slices) {
-    if (s.y <= widest->y || s.y > lowest_row) continue;
-    if (!narrowest || s.width() < narrowest->width()) narrowest = &s;
+    if (s.y <= widest->y || s.y > lowest_row)
+      continue;
+    if (!narrowest || s.width() < narrowest->width())
+      narrowest = &s;
   }
   if (!narrowest) {
     out.failure = StepFailure{"neck", "no slice between the head and the " + view};
@@ -223,9 +244,11 @@ std::vector<cv::Point2d> armCentreLine(const cv::Mat& mask, cv::Point2d shoulder
     std::optional<std::pair<int, int>> run;
     for (int dy : {0, -1, 1, -2, 2}) {
       run = verticalRun(mask, x, static_cast<int>(std::lround(y)) + dy);
-      if (run) break;
+      if (run)
+        break;
     }
-    if (!run) break;
+    if (!run)
+      break;
     y = 0.5 * (run->first + run->second);
     line.emplace_back(x, y);
   }
@@ -238,10 +261,12 @@ std::optional<cv::Point2d> alongPolyline(const std::vector<cv::Point2d>& line, s
                                          cv::Point2d from, double length, size_t* index) {
   for (size_t i = start + 1; i < line.size(); ++i) {
     const double d1 = norm(line[i] - from);
-    if (d1 < length) continue;
+    if (d1 < length)
+      continue;
     const double d0 = norm(line[i - 1] - from);
     const double t = d1 > d0 ? std::clamp((length - d0) / (d1 - d0), 0.0, 1.0) : 1.0;
-    if (index) *index = i;
+    if (index)
+      *index = i;
     return line[i - 1] + t * (line[i] - line[i - 1]);
   }
   return std::nullopt;
@@ -256,7 +281,8 @@ cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, doub
   for (int k = -w; k <= w; ++k) {
     const int x = static_cast<int>(std::lround(wrist.x)) + dir * k;
     const auto run = verticalRun(mask, x, static_cast<int>(std::lround(wrist.y)));
-    if (!run) continue;
+    if (!run)
+      continue;
     const int height = run->second - run->first + 1;
     if (height <= best_height) {
       best_height = height;
@@ -271,16 +297,20 @@ std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::P
                                                          int first, int last) {
   first = std::max(first, 0);
   last = std::min(last, static_cast<int>(chain.size()) - 1);
-  if (last - first < 4) return std::nullopt;
+  if (last - first < 4)
+    return std::nullopt;
   std::vector<cv::Point2f> points;
-  for (int i = first; i <= last; ++i) points.emplace_back(chain[i]);
+  for (int i = first; i <= last; ++i)
+    points.emplace_back(chain[i]);
   cv::Vec4f f;
   cv::fitLine(points, f, cv::DIST_HUBER, 0, 0.01, 0.01);
   const geom::Vec2 p(f[2], f[3]);
   return std::pair{p, p + geom::Vec2(f[0], f[1])};
 }
 
-double silhouetteHeight(const Silhouette& s) { return static_cast<double>(s.bbox.height); }
+double silhouetteHeight(const Silhouette& s) {
+  return static_cast<double>(s.bbox.height);
+}
 
 }  // namespace
 
@@ -312,24 +342,28 @@ std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow,
                                          double reach_px) {
   const cv::Point2d axis = wrist - elbow;
   const double len = norm(axis);
-  if (len <= 0.0) return std::nullopt;
+  if (len <= 0.0)
+    return std::nullopt;
   const cv::Point2d d = axis / len;
-  const cv::Rect box =
-      cv::Rect(cv::Point(static_cast<int>(wrist.x - reach_px), static_cast<int>(wrist.y - reach_px)),
-               cv::Point(static_cast<int>(wrist.x + reach_px) + 1,
-                         static_cast<int>(wrist.y + reach_px) + 1)) &
-      cv::Rect(0, 0, mask.cols, mask.rows);
+  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(wrist.x - reach_px),
+                                          static_cast<int>(wrist.y - reach_px)),
+                                cv::Point(static_cast<int>(wrist.x + reach_px) + 1,
+                                          static_cast<int>(wrist.y + reach_px) + 1)) &
+                       cv::Rect(0, 0, mask.cols, mask.rows);
   const cv::Point w(static_cast<int>(std::lround(wrist.x)), static_cast<int>(std::lround(wrist.y)));
   double best = -1.0;
   std::optional<cv::Point2d> tip;
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
     for (int x = box.x; x < box.x + box.width; ++x) {
-      if (!row[x]) continue;
+      if (!row[x])
+        continue;
       const cv::Point2d p(x, y);
-      if ((p - wrist).dot(d) <= 0.0) continue;  // on the elbow's side of the cutting line
+      if ((p - wrist).dot(d) <= 0.0)
+        continue;  // on the elbow's side of the cutting line
       const double dist = norm(p - wrist);
-      if (dist <= best) continue;
+      if (dist <= best)
+        continue;
       // Verification: the line to the wrist must not pass through the background.
       bool visible = true;
       cv::LineIterator it(mask, cv::Point(x, y), w, 8);
@@ -355,16 +389,16 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
   const cv::Mat mask = cutMask(silhouette);
   const Contour contour = boundary(mask);
   out.contour = contour.pixels;
-  out.corners = detectCorners(
-      contour.points, true, scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  out.corners = detectCorners(contour.points, true,
+                              scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
     return out;
   }
   const cv::Point2d ls = out.joints["l_shoulder"];
   const cv::Point2d rs = out.joints["r_shoulder"];
-  const int shoulder_line = static_cast<int>(
-      std::min(out.joints["l_shoulder_top"].y, out.joints["r_shoulder_top"].y));
+  const int shoulder_line =
+      static_cast<int>(std::min(out.joints["l_shoulder_top"].y, out.joints["r_shoulder_top"].y));
   if (!findNeckAndHead(mask, static_cast<int>(std::lround(0.5 * (ls.x + rs.x))), shoulder_line,
                        shoulder_line, h, o, out, "shoulders")) {
     return out;
@@ -375,8 +409,8 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
   for (const Side& side : {kLeft, kRight}) {
     const std::optional<ArmLengths>& lengths = side.dir > 0 ? body->left : body->right;
     if (!lengths) {
-      out.failure = StepFailure{"arm joints", std::string("no ") + side.name +
-                                                  " arm lengths from the joint view"};
+      out.failure = StepFailure{
+          "arm joints", std::string("no ") + side.name + " arm lengths from the joint view"};
       return out;
     }
     const cv::Point2d s = out.joints[key(side, "shoulder")];
@@ -391,18 +425,18 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
     }
     const double tilt = std::atan2(elbow->y - s.y, std::abs(elbow->x - s.x)) * kDeg;
     if (std::abs(tilt) > o.max_arm_tilt_deg) {
-      out.failure = StepFailure{
-          "pose check", std::string("the ") + side.name + " upper arm is " +
-                            std::to_string(static_cast<int>(std::lround(std::abs(tilt)))) +
-                            (tilt > 0 ? "° below" : "° above") +
-                            " horizontal (stretch both arms out horizontally)"};
+      out.failure = StepFailure{"pose check",
+                                std::string("the ") + side.name + " upper arm is " +
+                                    std::to_string(static_cast<int>(std::lround(std::abs(tilt)))) +
+                                    (tilt > 0 ? "° below" : "° above") +
+                                    " horizontal (stretch both arms out horizontally)"};
       return out;
     }
     out.joints[key(side, "elbow")] = *elbow;
     const auto wrist = alongPolyline(line, elbow_index - 1, *elbow, lengths->lower_px, nullptr);
     if (!wrist) {
-      out.failure = StepFailure{"arm joints", std::string("the ") + side.name +
-                                                  " arm ends before its wrist"};
+      out.failure =
+          StepFailure{"arm joints", std::string("the ") + side.name + " arm ends before its wrist"};
       return out;
     }
     const cv::Point2d refined =
@@ -410,8 +444,8 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
     out.joints[key(side, "wrist")] = refined;
     const auto tip = findFingertip(mask, *elbow, refined, 2.0 * lengths->lower_px);
     if (!tip) {
-      out.failure = StepFailure{"fingertip", std::string("no hand beyond the ") + side.name +
-                                                 " wrist"};
+      out.failure =
+          StepFailure{"fingertip", std::string("no hand beyond the ") + side.name + " wrist"};
       return out;
     }
     out.joints[key(side, "fingertip")] = *tip;
@@ -426,8 +460,8 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   const cv::Mat mask = cutMask(silhouette);
   const Contour contour = boundary(mask);
   out.contour = contour.pixels;
-  out.corners = detectCorners(
-      contour.points, true, scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  out.corners = detectCorners(contour.points, true,
+                              scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   // The subject stands on the same spot as in the front view a few seconds earlier, and the
   // front view's armpits are the clearer ones (arms horizontal): its shoulders serve here.
@@ -436,8 +470,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     out.joints["l_shoulder"] = front_shoulders->at("l_shoulder");
     out.joints["r_shoulder"] = front_shoulders->at("r_shoulder");
     out.quality.push_back("shoulders_from_front_view");
-  } else if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o,
-                            out)) {
+  } else if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
     return out;
   }
   // Skeleton (§5.1) of the upper body only: the work stays where the person is.
@@ -453,19 +486,22 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       scaled(o.skeleton_t_arm, o.skeleton_t_d, o.skeleton_t_angle_deg, h);
   for (const Side& side : {kLeft, kRight}) {
     const cv::Point2d s = out.joints[key(side, "shoulder")];
-    const cv::Point shoulder(static_cast<int>(std::lround(s.x)), static_cast<int>(std::lround(s.y)));
+    const cv::Point shoulder(static_cast<int>(std::lround(s.x)),
+                             static_cast<int>(std::lround(s.y)));
     // M: the outermost skeleton pixel on this side.
     cv::Point outer(-1, -1);
     for (int y = roi.y; y < roi.y + roi.height; ++y) {
       const uint8_t* row = out.skeleton.ptr<uint8_t>(y);
       for (int x = roi.x; x < roi.x + roi.width; ++x) {
-        if (!row[x] || (x - shoulder.x) * side.dir <= 0) continue;
-        if (outer.x < 0 || (x - outer.x) * side.dir > 0) outer = {x, y};
+        if (!row[x] || (x - shoulder.x) * side.dir <= 0)
+          continue;
+        if (outer.x < 0 || (x - outer.x) * side.dir > 0)
+          outer = {x, y};
       }
     }
     if (outer.x < 0) {
-      out.failure = StepFailure{"arm skeleton", std::string("no skeleton on the ") + side.name +
-                                                    " arm"};
+      out.failure =
+          StepFailure{"arm skeleton", std::string("no skeleton on the ") + side.name + " arm"};
       return out;
     }
     const std::vector<cv::Point> chain =
@@ -479,7 +515,8 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     // which in the joint view's pose is the top of the rising forearm.
     const Corner* elbow = nullptr;
     for (const Corner& c : corners) {
-      if (!elbow || c.point.y > elbow->point.y) elbow = &c;
+      if (!elbow || c.point.y > elbow->point.y)
+        elbow = &c;
     }
     if (!elbow) {
       out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
@@ -489,19 +526,21 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     }
     const Corner* wrist = nullptr;
     for (const Corner& c : corners) {
-      if (c.index < elbow->index && (!wrist || c.index > wrist->index)) wrist = &c;
+      if (c.index < elbow->index && (!wrist || c.index > wrist->index))
+        wrist = &c;
     }
     if (!wrist || wrist->point.y >= elbow->point.y) {
-      out.failure = StepFailure{"arm corners", std::string("no wrist corner above the ") +
-                                                   side.name +
-                                                   " elbow on the arm skeleton (raise the forearms)"};
+      out.failure =
+          StepFailure{"arm corners", std::string("no wrist corner above the ") + side.name +
+                                         " elbow on the arm skeleton (raise the forearms)"};
       return out;
     }
     // Pose check: a zig-zag arm bends about its middle and the forearm rises.
     const double reach = norm(cv::Point2d(outer) - s);
     const double to_elbow = norm(elbow->point - s);
     if (to_elbow < 0.25 * reach || to_elbow > 0.6 * reach ||
-        elbow->point.y - wrist->point.y < std::sin(15.0 / kDeg) * norm(wrist->point - elbow->point)) {
+        elbow->point.y - wrist->point.y <
+            std::sin(15.0 / kDeg) * norm(wrist->point - elbow->point)) {
       out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
                                                    " arm skeleton (zig-zag the arms: elbows down, "
                                                    "forearms up, hands out)"};
@@ -526,23 +565,26 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       // The corner of a bent tube's medial axis lies inside the bend; the joint is where the
       // axes of the two straight segments meet (2D line intersection, 2.1.12–13).
       const int margin = static_cast<int>(std::lround(skeleton_corners.t_arm));
-      const auto upper = fitAxis(chain, elbow->index + margin, static_cast<int>(chain.size()) - 1 - margin);
+      const auto upper =
+          fitAxis(chain, elbow->index + margin, static_cast<int>(chain.size()) - 1 - margin);
       const auto fore = fitAxis(chain, wrist->index + margin, elbow->index - margin);
       const auto hand = fitAxis(chain, 0, wrist->index - margin);
       if (upper && fore) {
-        if (const auto x = geom::intersectLines(upper->first, upper->second, fore->first,
-                                                fore->second)) {
+        if (const auto x =
+                geom::intersectLines(upper->first, upper->second, fore->first, fore->second)) {
           c = {x->point.x(), x->point.y()};
         }
       }
       if (fore && hand) {
-        if (const auto x = geom::intersectLines(fore->first, fore->second, hand->first,
-                                                hand->second)) {
+        if (const auto x =
+                geom::intersectLines(fore->first, fore->second, hand->first, hand->second)) {
           w = {x->point.x(), x->point.y()};
         }
       }
-      if (norm(c - e1) > skeleton_corners.t_arm) c = e1;  // nearly straight: keep the corner
-      if (norm(w - wrist->point) > skeleton_corners.t_arm) w = wrist->point;
+      if (norm(c - e1) > skeleton_corners.t_arm)
+        c = e1;  // nearly straight: keep the corner
+      if (norm(w - wrist->point) > skeleton_corners.t_arm)
+        w = wrist->point;
     }
     out.joints[key(side, "elbow_skeleton")] = e1;
     out.joints[key(side, "elbow")] = c;
@@ -552,8 +594,8 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     lengths.lower_px = norm(w - c);
     const auto tip = findFingertip(mask, c, w, 2.0 * lengths.lower_px);
     if (!tip) {
-      out.failure = StepFailure{"fingertip", std::string("no hand beyond the ") + side.name +
-                                                 " wrist"};
+      out.failure =
+          StepFailure{"fingertip", std::string("no hand beyond the ") + side.name + " wrist"};
       return out;
     }
     out.joints[key(side, "fingertip")] = *tip;
@@ -590,7 +632,8 @@ ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& o
   int x = top_x;
   for (int y = top; y <= lowest; ++y) {
     const auto run = horizontalRun(mask, x, y);
-    if (!run) break;
+    if (!run)
+      break;
     x = (run->first + run->second) / 2;
   }
   findNeckAndHead(mask, x, lowest, lowest, h, o, out, "chest");

@@ -26,17 +26,17 @@ enum class ElbowRefinement {
 };
 
 struct JointOptions {
-  double contour_t_arm = 0.035;        // boundary corners: T_arm (fraction of H)
-  double contour_t_d = 0.008;          // boundary corners: T_d (fraction of H)
-  double contour_t_angle_deg = 160.0;  // boundary corners: T_angle (degrees)
-  double skeleton_t_arm = 0.03;        // arm skeleton corners: T_arm (fraction of H)
-  double skeleton_t_d = 0.01;          // arm skeleton corners: T_d (fraction of H)
+  double contour_t_arm = 0.035;         // boundary corners: T_arm (fraction of H)
+  double contour_t_d = 0.008;           // boundary corners: T_d (fraction of H)
+  double contour_t_angle_deg = 160.0;   // boundary corners: T_angle (degrees)
+  double skeleton_t_arm = 0.03;         // arm skeleton corners: T_arm (fraction of H)
+  double skeleton_t_d = 0.01;           // arm skeleton corners: T_d (fraction of H)
   double skeleton_t_angle_deg = 165.0;  // arm skeleton corners: T_angle (degrees)
   double skeleton_gap = 0.06;           // widest skeleton gap the chain bridges (fraction of H)
   // Armpits lie closer than this to the body's centre column (fraction of H); hands do not.
   double torso_half_width = 0.3;
-  double head_height = 0.13;       // the head's widest row is within this of the top (fraction of H)
-  double neck_search = 0.2;        // side view: the neck lies within this below the top (fraction of H)
+  double head_height = 0.13;  // the head's widest row is within this of the top (fraction of H)
+  double neck_search = 0.2;   // side view: the neck lies within this below the top (fraction of H)
   ElbowRefinement elbow_refinement = ElbowRefinement::kAxisIntersection;
   double arm_axis_from = 0.08;     // the arm axis is fitted from this far outside the armpit…
   double arm_axis_to = 0.2;        // …to this far (fractions of H; beyond a T-shirt sleeve)

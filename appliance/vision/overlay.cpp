@@ -50,8 +50,8 @@ cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
   }
   for (const auto& [name, p] : analysis.joints) {
     cv::drawMarker(out, px(p), kJoint, cv::MARKER_CROSS, 10, 2);
-    cv::putText(out, name, px(p) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale,
-                kText, 1, cv::LINE_AA);
+    cv::putText(out, name, px(p) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale, kText,
+                1, cv::LINE_AA);
   }
   std::string banner = title;
   cv::Scalar colour = kText;
@@ -59,8 +59,8 @@ cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
     banner += " - FAILED at " + analysis.failure->step + ": " + analysis.failure->reason;
     colour = kCorner;
   }
-  cv::putText(out, banner, {10, static_cast<int>(30 * scale) + 4}, cv::FONT_HERSHEY_SIMPLEX,
-              scale, colour, 2, cv::LINE_AA);
+  cv::putText(out, banner, {10, static_cast<int>(30 * scale) + 4}, cv::FONT_HERSHEY_SIMPLEX, scale,
+              colour, 2, cv::LINE_AA);
   return out;
 }
 

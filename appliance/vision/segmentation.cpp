@@ -37,7 +37,8 @@ cv::Vec3f medianColour(const cv::Mat& bgr) {
     values.reserve(bgr.total() / (step * step) + 1);
     for (int y = 0; y < bgr.rows; y += step) {
       const auto* row = bgr.ptr<cv::Vec3b>(y);
-      for (int x = 0; x < bgr.cols; x += step) values.push_back(row[x][ch]);
+      for (int x = 0; x < bgr.cols; x += step)
+        values.push_back(row[x][ch]);
     }
     std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
     c[ch] = values[values.size() / 2];
@@ -95,8 +96,8 @@ void classifyRowStatistical(const uint8_t* f, const float* stat, uint8_t* out, i
                                   p[0] * p[3], p[1] * p[4], p[2] * p[5], booth[0] * p[3],
                                   booth[1] * p[4], booth[2] * p[5], booth_shadow);
     const float inv_b = p[6];
-    const bool subject = (c.cd2_booth * inv_b * inv_b > t2) | (c.alpha < alpha_low) |
-                         (c.alpha > alpha_high);
+    const bool subject =
+        (c.cd2_booth * inv_b * inv_b > t2) | (c.alpha < alpha_low) | (c.alpha > alpha_high);
     out[i] = subject ? 255 : 0;
   }
 }
@@ -169,7 +170,8 @@ BackgroundModel BackgroundModel::fromFrames(const std::vector<cv::Mat>& frames,
   BackgroundModel model;
   mean.convertTo(model.filtered_, CV_8UC3);
   cv::Mat raw_sum = cv::Mat::zeros(size, CV_64FC3);
-  for (const cv::Mat& frame : frames) cv::accumulate(frame, raw_sum);
+  for (const cv::Mat& frame : frames)
+    cv::accumulate(frame, raw_sum);
   cv::Mat raw_mean = raw_sum / n;
   raw_mean.convertTo(model.raw_, CV_8UC3);
   model.booth_ = medianColour(model.raw_);
@@ -197,9 +199,8 @@ BackgroundModel BackgroundModel::fromFrames(const std::vector<cv::Mat>& frames,
       auto* s = model.stat_.ptr<float>(y);
       for (int x = 0; x < size.width; ++x) {
         float* p = s + 8 * x;
-        const Classified c =
-            classify(fr[3 * x] * p[3], fr[3 * x + 1] * p[4], fr[3 * x + 2] * p[5], p[0] * p[3],
-                     p[1] * p[4], p[2] * p[5], 0.f, 0.f, 0.f, false);
+        const Classified c = classify(fr[3 * x] * p[3], fr[3 * x + 1] * p[4], fr[3 * x + 2] * p[5],
+                                      p[0] * p[3], p[1] * p[4], p[2] * p[5], 0.f, 0.f, 0.f, false);
         p[7] += c.cd2;
       }
     }
@@ -268,17 +269,20 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
     const uint8_t* out_row = outer.ptr<uint8_t>(y);
     const uint8_t* in_row = inner.ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) {
-      if (!out_row[x] || in_row[x]) continue;
+      if (!out_row[x] || in_row[x])
+        continue;
       // Nearest interior pixel: the subject colour S of the linear mix.
       int best = 1 << 30;
       cv::Point s(-1, -1);
       for (int dy = -search; dy <= search; ++dy) {
         const int yy = y + dy;
-        if (yy < 0 || yy >= h) continue;
+        if (yy < 0 || yy >= h)
+          continue;
         const uint8_t* irow = inner.ptr<uint8_t>(yy);
         for (int dx = -search; dx <= search; ++dx) {
           const int xx = x + dx;
-          if (xx < 0 || xx >= w || !irow[xx]) continue;
+          if (xx < 0 || xx >= w || !irow[xx])
+            continue;
           const int d = dx * dx + dy * dy;
           if (d < best) {
             best = d;
@@ -286,7 +290,8 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
           }
         }
       }
-      if (s.x < 0) continue;
+      if (s.x < 0)
+        continue;
       const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
       const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(y, x);
       const cv::Vec3b sc = frame_bgr.at<cv::Vec3b>(s);
@@ -297,7 +302,8 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
         num += (static_cast<float>(f[c]) - e[c]) * se;
         den += se * se;
       }
-      if (den < 1.f) continue;  // subject colour ≈ background: no evidence either way
+      if (den < 1.f)
+        continue;  // subject colour ≈ background: no evidence either way
       refined.at<uint8_t>(y, x) = num >= options.coverage * den ? 255 : 0;
     }
   }

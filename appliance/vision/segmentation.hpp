@@ -30,8 +30,8 @@ struct SegmentationOptions {
   float alpha_high = 1.5f;        // α above: subject (brighter than any highlight)
   float chroma_threshold = 8.0f;  // CD above: subject (DN with a plate; b_i units when statistical)
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
-  float coverage = 0.5f;          // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
-  int refine_radius_px = 2;       // boundary band half-width for the coverage refinement (px)
+  float coverage = 0.5f;     // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
+  int refine_radius_px = 2;  // boundary band half-width for the coverage refinement (px)
   // Throws std::invalid_argument naming the first bad field.
   void check() const;
 };
@@ -47,13 +47,12 @@ class BackgroundModel {
 
   cv::Size size() const { return raw_.size(); }
   bool statistical() const { return !stat_.empty(); }
-  const cv::Mat& raw() const { return raw_; }            // mean colour, 8-bit BGR, unfiltered
-  const cv::Mat& filtered() const { return filtered_; }  // the same, pre-filtered
+  const cv::Mat& raw() const { return raw_; }              // mean colour, 8-bit BGR, unfiltered
+  const cv::Mat& filtered() const { return filtered_; }    // the same, pre-filtered
   const cv::Vec3f& boothColour() const { return booth_; }  // unit vector, BGR
 
  private:
-  friend void segment(const BackgroundModel&, const cv::Mat&, const SegmentationOptions&,
-                      cv::Mat&);
+  friend void segment(const BackgroundModel&, const cv::Mat&, const SegmentationOptions&, cv::Mat&);
   cv::Mat raw_;
   cv::Mat filtered_;
   // Statistical model only: per pixel μ_c/σ_c² (3), 1/σ_c² (3), 1/Σ(μ_c/σ_c)² and 1/b_i,

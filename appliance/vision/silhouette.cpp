@@ -17,10 +17,13 @@ std::vector<Run> runsOfRow(const cv::Mat& mask, int y, int x0, int x1) {
   const uint8_t* row = mask.ptr<uint8_t>(y);
   int x = x0;
   while (x < x1) {
-    while (x < x1 && !row[x]) ++x;
-    if (x >= x1) break;
+    while (x < x1 && !row[x])
+      ++x;
+    if (x >= x1)
+      break;
     const int begin = x;
-    while (x < x1 && row[x]) ++x;
+    while (x < x1 && row[x])
+      ++x;
     runs.push_back({begin, x});
   }
   return runs;
@@ -77,7 +80,8 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
   out.setTo(255, labels == best);
   // Fill holes: background not 4-connected to the border of the component's box.
   const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                     stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+                     stats.at<int>(best, cv::CC_STAT_WIDTH),
+                     stats.at<int>(best, cv::CC_STAT_HEIGHT));
   cv::Mat padded;
   cv::copyMakeBorder(out(box), padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::Mat outside = padded.clone();
@@ -118,9 +122,11 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
     for (int x = gap_begin; x < gap_end; ++x) {
       if (!row[x]) {
         g0 = x;
-        while (g0 > x0 && !row[g0 - 1]) --g0;
+        while (g0 > x0 && !row[g0 - 1])
+          --g0;
         g1 = x;
-        while (g1 < x1 && !row[g1]) ++g1;
+        while (g1 < x1 && !row[g1])
+          ++g1;
         break;
       }
     }

@@ -11,10 +11,10 @@
 namespace bodybooth::vision {
 
 struct SilhouetteOptions {
-  int open_px = 3;                  // square structuring element of the opening (px, odd; 1 = off)
-  int close_px = 3;                 // square structuring element of the closing (px, odd; 1 = off)
-  double min_area_fraction = 0.01;  // smallest subject, as a fraction of the image area
-  int border_margin_px = 1;         // a subject this close to the left/right/top edge is cut off
+  int open_px = 3;                   // square structuring element of the opening (px, odd; 1 = off)
+  int close_px = 3;                  // square structuring element of the closing (px, odd; 1 = off)
+  double min_area_fraction = 0.01;   // smallest subject, as a fraction of the image area
+  int border_margin_px = 1;          // a subject this close to the left/right/top edge is cut off
   std::optional<int> fixed_cut_row;  // cut line fixed by config (px); unset = find the leg gap
   void check() const;
 };

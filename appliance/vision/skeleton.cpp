@@ -14,14 +14,16 @@ cv::Mat chamferDistance34(const cv::Mat& mask) {
   for (int y = 0; y < h; ++y) {
     const uint8_t* m = mask.ptr<uint8_t>(y);
     int* row = d.ptr<int>(y + 1) + 1;
-    for (int x = 0; x < w; ++x) row[x] = m[x] ? kInf : 0;
+    for (int x = 0; x < w; ++x)
+      row[x] = m[x] ? kInf : 0;
   }
   // Forward pass: upper-left half of the mask (5.1.1).
   for (int y = 1; y <= h; ++y) {
     const int* up = d.ptr<int>(y - 1);
     int* row = d.ptr<int>(y);
     for (int x = 1; x <= w; ++x) {
-      if (row[x] == 0) continue;
+      if (row[x] == 0)
+        continue;
       row[x] = std::min({row[x], up[x - 1] + 4, up[x] + 3, up[x + 1] + 4, row[x - 1] + 3});
     }
   }
@@ -30,7 +32,8 @@ cv::Mat chamferDistance34(const cv::Mat& mask) {
     const int* down = d.ptr<int>(y + 1);
     int* row = d.ptr<int>(y);
     for (int x = w; x >= 1; --x) {
-      if (row[x] == 0) continue;
+      if (row[x] == 0)
+        continue;
       row[x] = std::min({row[x], down[x + 1] + 4, down[x] + 3, down[x - 1] + 4, row[x + 1] + 3});
     }
   }
@@ -48,14 +51,18 @@ cv::Mat localMaxima(const cv::Mat& distance, int min_distance) {
     uint8_t* o = out.ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) {
       const int v = row[x];
-      if (v < min_distance || v == 0) continue;
+      if (v < min_distance || v == 0)
+        continue;
       bool max = true;
       for (int dx = -1; dx <= 1 && max; ++dx) {
         const int xx = x + dx;
-        if (xx < 0 || xx >= w) continue;
-        if ((up && up[xx] > v) || (down && down[xx] > v) || (dx != 0 && row[xx] > v)) max = false;
+        if (xx < 0 || xx >= w)
+          continue;
+        if ((up && up[xx] > v) || (down && down[xx] > v) || (dx != 0 && row[xx] > v))
+          max = false;
       }
-      if (max) o[x] = 255;
+      if (max)
+        o[x] = 255;
     }
   }
   return out;

@@ -8,8 +8,12 @@ namespace {
 constexpr double kTiny = 1e-12;
 }
 
-Eigen::Vector3d homogeneous(const Vec2& p) { return {p.x(), p.y(), 1.0}; }
-Eigen::Vector4d homogeneous(const Vec3& p) { return {p.x(), p.y(), p.z(), 1.0}; }
+Eigen::Vector3d homogeneous(const Vec2& p) {
+  return {p.x(), p.y(), 1.0};
+}
+Eigen::Vector4d homogeneous(const Vec3& p) {
+  return {p.x(), p.y(), p.z(), 1.0};
+}
 
 std::optional<Vec2> euclidean(const Eigen::Vector3d& h) {
   if (std::abs(h.z()) < kTiny) {

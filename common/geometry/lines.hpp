@@ -58,8 +58,8 @@ std::optional<LineIntersection2> intersectLines(const Vec2& p1, const Vec2& p2, 
 
 // Closest pair of points on the 3D lines P1P2 and P3P4 (2.1.14–2.1.15).
 struct ClosestPoints {
-  Vec3 onA;         // P1 + ua (P2 − P1)
-  Vec3 onB;         // P3 + ub (P4 − P3)
+  Vec3 onA;  // P1 + ua (P2 − P1)
+  Vec3 onB;  // P3 + ub (P4 − P3)
   double ua = 0.0;
   double ub = 0.0;
   // The thesis's "intersection": the middle of the shortest segment.

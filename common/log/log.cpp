@@ -25,11 +25,16 @@ Levels& levels() {
 }
 
 Level parseLevel(std::string_view text) {
-  if (text == "debug") return Level::Debug;
-  if (text == "info") return Level::Info;
-  if (text == "warning" || text == "warn") return Level::Warning;
-  if (text == "error") return Level::Error;
-  if (text == "off") return Level::Off;
+  if (text == "debug")
+    return Level::Debug;
+  if (text == "info")
+    return Level::Info;
+  if (text == "warning" || text == "warn")
+    return Level::Warning;
+  if (text == "error")
+    return Level::Error;
+  if (text == "off")
+    return Level::Off;
   throw std::invalid_argument("log level '" + std::string(text) +
                               "' is not one of debug, info, warning, error, off");
 }
@@ -46,7 +51,8 @@ void applySpec(Levels& l, std::string_view spec) {
     const size_t comma = spec.find(',');
     const std::string_view entry = spec.substr(0, comma);
     spec = comma == std::string_view::npos ? std::string_view{} : spec.substr(comma + 1);
-    if (entry.empty()) continue;
+    if (entry.empty())
+      continue;
     const size_t eq = entry.find('=');
     if (eq == std::string_view::npos) {
       l.fallback = parseLevel(entry);
@@ -63,7 +69,8 @@ void applySpec(Levels& l, std::string_view spec) {
 }
 
 void initialiseLocked(Levels& l) {
-  if (l.initialised) return;
+  if (l.initialised)
+    return;
   l.initialised = true;
   if (const char* env = std::getenv("BODYBOOTH_LOG")) {
     try {
@@ -76,11 +83,16 @@ void initialiseLocked(Levels& l) {
 
 const char* levelName(Level level) {
   switch (level) {
-    case Level::Debug: return "debug";
-    case Level::Info: return "info";
-    case Level::Warning: return "warning";
-    case Level::Error: return "error";
-    case Level::Off: break;
+    case Level::Debug:
+      return "debug";
+    case Level::Info:
+      return "info";
+    case Level::Warning:
+      return "warning";
+    case Level::Error:
+      return "error";
+    case Level::Off:
+      break;
   }
   return "off";
 }
@@ -111,8 +123,7 @@ bool enabled(std::string_view category, Level level) {
 Message::Message(std::string_view category, Level level) : category_(category), level_(level) {}
 
 Message::~Message() {
-  const std::string line =
-      lower(category_) + " " + levelName(level_) + ": " + stream_.str() + "\n";
+  const std::string line = lower(category_) + " " + levelName(level_) + ": " + stream_.str() + "\n";
   [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, line.data(), line.size());
 }
 

@@ -39,7 +39,7 @@ class Message {
 
 }  // namespace bodybooth::log
 
-#define BB_LOG(category, level)                                                          \
-  if (!::bodybooth::log::enabled(#category, ::bodybooth::log::Level::level)) {           \
-  } else                                                                                 \
+#define BB_LOG(category, level)                                                \
+  if (!::bodybooth::log::enabled(#category, ::bodybooth::log::Level::level)) { \
+  } else                                                                       \
     ::bodybooth::log::Message(#category, ::bodybooth::log::Level::level)

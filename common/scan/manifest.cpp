@@ -96,8 +96,7 @@ class Reader {
     if (failed && size[0] == 0 && size[1] == 0) {
       v.size = {0, 0};  // a view that failed before its image was read
     } else {
-      v.size = {positiveInt(size[0], where + ".size[0]"),
-                positiveInt(size[1], where + ".size[1]")};
+      v.size = {positiveInt(size[0], where + ".size[0]"), positiveInt(size[1], where + ".size[1]")};
     }
     v.mask = fileName(value, where, "mask");
     v.overlay = fileName(value, where, "overlay");
@@ -139,9 +138,12 @@ json viewToJson(const View& v) {
   json j;
   j["camera"] = v.camera;
   j["size"] = {v.size.width, v.size.height};
-  if (!v.mask.empty()) j["mask"] = v.mask;
-  if (!v.overlay.empty()) j["overlay"] = v.overlay;
-  if (!v.colour.empty()) j["colour"] = v.colour;
+  if (!v.mask.empty())
+    j["mask"] = v.mask;
+  if (!v.overlay.empty())
+    j["overlay"] = v.overlay;
+  if (!v.colour.empty())
+    j["colour"] = v.colour;
   json joints = json::object();
   for (const auto& [name, p] : v.joints) {
     joints[name] = {p.x(), p.y()};
@@ -157,22 +159,29 @@ json viewToJson(const View& v) {
 
 std::string_view viewName(ViewId view) {
   switch (view) {
-    case ViewId::Front: return "front";
-    case ViewId::Side: return "side";
-    case ViewId::Joint: return "joint";
-    case ViewId::ArmsSide: return "arms_side";
+    case ViewId::Front:
+      return "front";
+    case ViewId::Side:
+      return "side";
+    case ViewId::Joint:
+      return "joint";
+    case ViewId::ArmsSide:
+      return "arms_side";
   }
   return "unknown";
 }
 
 std::optional<ViewId> parseViewName(std::string_view name) {
   for (const ViewId v : kAllViews) {
-    if (viewName(v) == name) return v;
+    if (viewName(v) == name)
+      return v;
   }
   return std::nullopt;
 }
 
-std::string_view cameraOf(ViewId view) { return view == ViewId::Side ? "side" : "front"; }
+std::string_view cameraOf(ViewId view) {
+  return view == ViewId::Side ? "side" : "front";
+}
 
 std::string toJson(const Manifest& m) {
   json j;
@@ -215,14 +224,15 @@ Manifest manifestFromJson(std::string_view text, std::string_view origin) {
   const std::string schema = schema_it->get<std::string>();
   const std::string prefix = std::string(kManifestSchema) + "/";
   if (schema.rfind(prefix, 0) != 0) {
-    r.fail("schema", "'" + schema + "' is not a bodybooth scan manifest (expected '" +
-                         schemaString() + "')");
+    r.fail("schema",
+           "'" + schema + "' is not a bodybooth scan manifest (expected '" + schemaString() + "')");
   }
   int version = 0;
   try {
     size_t used = 0;
     version = std::stoi(schema.substr(prefix.size()), &used);
-    if (used != schema.size() - prefix.size()) version = 0;
+    if (used != schema.size() - prefix.size())
+      version = 0;
   } catch (const std::exception&) {
     version = 0;
   }
@@ -282,22 +292,24 @@ std::string newScanId() {
   std::uniform_int_distribution<uint64_t> dist;
   uint64_t hi = dist(engine);
   uint64_t lo = dist(engine);
-  hi = (hi & ~0xF000ULL) | 0x4000ULL;                   // version 4
-  lo = (lo & ~(0xC0ULL << 56)) | (0x80ULL << 56);       // RFC 4122 variant
+  hi = (hi & ~0xF000ULL) | 0x4000ULL;              // version 4
+  lo = (lo & ~(0xC0ULL << 56)) | (0x80ULL << 56);  // RFC 4122 variant
   char text[37];
-  std::snprintf(text, sizeof(text), "%08x-%04x-%04x-%04x-%012llx",
-                static_cast<unsigned>(hi >> 32), static_cast<unsigned>((hi >> 16) & 0xFFFF),
-                static_cast<unsigned>(hi & 0xFFFF), static_cast<unsigned>(lo >> 48),
+  std::snprintf(text, sizeof(text), "%08x-%04x-%04x-%04x-%012llx", static_cast<unsigned>(hi >> 32),
+                static_cast<unsigned>((hi >> 16) & 0xFFFF), static_cast<unsigned>(hi & 0xFFFF),
+                static_cast<unsigned>(lo >> 48),
                 static_cast<unsigned long long>(lo & 0xFFFFFFFFFFFFULL));
   return text;
 }
 
 bool isUuid(std::string_view text) {
-  if (text.size() != 36) return false;
+  if (text.size() != 36)
+    return false;
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (i == 8 || i == 13 || i == 18 || i == 23) {
-      if (c != '-') return false;
+      if (c != '-')
+        return false;
     } else if (!std::isxdigit(static_cast<unsigned char>(c))) {
       return false;
     }

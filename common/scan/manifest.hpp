@@ -40,8 +40,8 @@ struct StepError {
 };
 
 struct View {
-  std::string camera;  // "front" | "side"
-  ImageSize size;        // 0×0 only for a view that failed before its image was read
+  std::string camera;   // "front" | "side"
+  ImageSize size;       // 0×0 only for a view that failed before its image was read
   std::string mask;     // silhouette PNG in the scan directory; empty if segmentation failed
   std::string overlay;  // human-readable overlay PNG; may be empty
   std::string colour;   // colour image for texture mapping; empty when withheld
@@ -49,7 +49,7 @@ struct View {
   // top-left pixel). Names: H-Anim joints (skullbase, l_shoulder, …) and feature points
   // (head_top, l_armpit, l_fingertip, …); left/right are the subject's.
   std::map<std::string, Eigen::Vector2d> joints;
-  std::optional<double> cut_row;  // px; silhouette rows below it are not modelled
+  std::optional<double> cut_row;     // px; silhouette rows below it are not modelled
   std::vector<std::string> quality;  // quality flags, e.g. "cut_line_fixed_by_config"
   std::optional<StepError> error;
   bool operator==(const View&) const = default;

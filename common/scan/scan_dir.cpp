@@ -23,7 +23,8 @@ class Fd {
  public:
   explicit Fd(int fd) : fd_(fd) {}
   ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ >= 0)
+      ::close(fd_);
   }
   Fd(const Fd&) = delete;
   Fd& operator=(const Fd&) = delete;
@@ -39,20 +40,25 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   const fs::path tmp = path.string() + ".tmp";
   {
     Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
-    if (fd.get() < 0) throwErrno("cannot create", tmp);
+    if (fd.get() < 0)
+      throwErrno("cannot create", tmp);
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd.get(), bytes.data() + done, bytes.size() - done);
       if (n < 0) {
-        if (errno == EINTR) continue;
+        if (errno == EINTR)
+          continue;
         throwErrno("cannot write", tmp);
       }
       done += static_cast<size_t>(n);
     }
-    if (::fsync(fd.get()) != 0) throwErrno("cannot fsync", tmp);
-    if (::close(fd.release()) != 0) throwErrno("cannot close", tmp);
+    if (::fsync(fd.get()) != 0)
+      throwErrno("cannot fsync", tmp);
+    if (::close(fd.release()) != 0)
+      throwErrno("cannot close", tmp);
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) throwErrno("cannot rename into", path);
+  if (::rename(tmp.c_str(), path.c_str()) != 0)
+    throwErrno("cannot rename into", path);
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   Fd dir(::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (dir.get() >= 0) {
@@ -84,7 +90,8 @@ void writePng(const fs::path& path, const cv::Mat& image) {
   if (image.empty() || !cv::imencode(".png", image, bytes)) {
     throw std::runtime_error("cannot encode PNG for " + path.string());
   }
-  writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  writeFileAtomic(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 cv::Mat readMask(const fs::path& scan_dir, ViewId view, const View& record) {
@@ -101,8 +108,8 @@ cv::Mat readMask(const fs::path& scan_dir, ViewId view, const View& record) {
     throw ScanFormatError(where + ": " + path.string() + " is not an 8-bit single-channel image");
   }
   if (mask.cols != record.size.width || mask.rows != record.size.height) {
-    throw ScanFormatError(where + ": " + path.string() + " is " + std::to_string(mask.cols) +
-                          "x" + std::to_string(mask.rows) + " but the manifest says " +
+    throw ScanFormatError(where + ": " + path.string() + " is " + std::to_string(mask.cols) + "x" +
+                          std::to_string(mask.rows) + " but the manifest says " +
                           std::to_string(record.size.width) + "x" +
                           std::to_string(record.size.height));
   }

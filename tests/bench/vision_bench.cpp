@@ -1,7 +1,8 @@
 // Vision benchmarks on the sample booth at 1280×960 and upscaled to 1920×1080, each beside a
 // floor measured in the same run: a memcpy of the same image bytes, and OpenCV's MOG2
 // background subtractor on the same frames. Run:
-//   build/release/tests/bench/vision_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+//   build/release/tests/bench/vision_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -26,7 +27,8 @@ struct Frames {
 const Frames& frames(int width) {
   static std::map<int, Frames> cache;
   auto it = cache.find(width);
-  if (it != cache.end()) return it->second;
+  if (it != cache.end())
+    return it->second;
   const std::string dir = std::string(BODYBOOTH_SAMPLE_DIR) + "/images/";
   Frames f{cv::imread(dir + "background_front.jpg"), cv::imread(dir + "tpose_front.jpg"),
            cv::imread(dir + "joint_front.jpg")};
@@ -141,7 +143,10 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_MemcpyFloor)->Apply(sizes);
-BENCHMARK(BM_Segmentation)->Args({1280, 3})->Args({1920, 3})->Args({1920, 1})
+BENCHMARK(BM_Segmentation)
+    ->Args({1280, 3})
+    ->Args({1920, 3})
+    ->Args({1920, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Mog2)->Apply(sizes);
 BENCHMARK(BM_Silhouette)->Apply(sizes);

@@ -91,9 +91,9 @@ TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
                  "is not a UUID");
   expectRejected(R"({"schema": "bodybooth.scan/1", "scan_id": ")" + id + R"("})",
                  "missing field 'views'");
-  expectRejected(R"({"schema": "bodybooth.scan/1", "scan_id": ")" + id +
-                     R"(", "views": {"top": {}}})",
-                 "views.top: unknown view");
+  expectRejected(
+      R"({"schema": "bodybooth.scan/1", "scan_id": ")" + id + R"(", "views": {"top": {}}})",
+      "views.top: unknown view");
   expectRejected(R"({"schema": "bodybooth.scan/1", "scan_id": ")" + id +
                      R"(", "views": {"front": {"camera": "front", "size": [0, 960]}}})",
                  "views.front.size[0]");
@@ -120,11 +120,18 @@ TEST(ManifestTest, CorruptedManifestsAreRejectedCleanly) {
     for (int k = 0; k < edits; ++k) {
       const size_t pos = rng() % text.size();
       switch (rng() % 3) {
-        case 0: text[pos] = alphabet[rng() % alphabet.size()]; break;
-        case 1: text.erase(pos, 1 + rng() % 8); break;
-        default: text.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;
+        case 0:
+          text[pos] = alphabet[rng() % alphabet.size()];
+          break;
+        case 1:
+          text.erase(pos, 1 + rng() % 8);
+          break;
+        default:
+          text.insert(pos, 1, alphabet[rng() % alphabet.size()]);
+          break;
       }
-      if (text.empty()) text = "x";
+      if (text.empty())
+        text = "x";
     }
     try {
       manifestFromJson(text, "fuzz");

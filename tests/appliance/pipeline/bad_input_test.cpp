@@ -78,7 +78,8 @@ TEST_F(BadInputTest, PlateOfAnotherSize) {
   cv::resize(small, small, {640, 480});
   cv::imwrite(image("background_side.jpg").string(), small);
   const scan::Manifest m = run();
-  EXPECT_TRUE(hasError(m, "side view: segmentation", "1280x960 but its background plate is 640x480"))
+  EXPECT_TRUE(
+      hasError(m, "side view: segmentation", "1280x960 but its background plate is 640x480"))
       << scan::toJson(m);
 }
 
@@ -96,8 +97,8 @@ TEST_F(BadInputTest, SubjectCutOffByTheFrame) {
       cv::imread((kSample / "masks" / "tpose_front.png").string(), cv::IMREAD_GRAYSCALE);
   // Paste the subject 420 px to the left on the plate: the right hand leaves the frame.
   cv::Mat shifted = plate.clone();
-  img(cv::Rect(420, 0, 860, 960)).copyTo(shifted(cv::Rect(0, 0, 860, 960)),
-                                         truth(cv::Rect(420, 0, 860, 960)));
+  img(cv::Rect(420, 0, 860, 960))
+      .copyTo(shifted(cv::Rect(0, 0, 860, 960)), truth(cv::Rect(420, 0, 860, 960)));
   cv::imwrite(image("tpose_front.jpg").string(), shifted);
   const scan::Manifest m = run();
   EXPECT_TRUE(hasError(m, "front view: segmentation", "cut off by the frame at the left edge"))
@@ -139,14 +140,18 @@ TEST_F(BadInputTest, RandomlyCorruptedCapturesFailCleanly) {
     const fs::path victim = image(names[rng() % 6]);
     switch (rng() % 3) {
       case 0:
-        if (fs::exists(victim)) fs::resize_file(victim, fs::file_size(victim) / 3);
+        if (fs::exists(victim))
+          fs::resize_file(victim, fs::file_size(victim) / 3);
         break;
       case 1: {
         std::ofstream out(victim, std::ios::binary | std::ios::trunc);
-        for (int i = 0; i < 4096; ++i) out.put(static_cast<char>(rng()));
+        for (int i = 0; i < 4096; ++i)
+          out.put(static_cast<char>(rng()));
         break;
       }
-      default: fs::remove(victim); break;
+      default:
+        fs::remove(victim);
+        break;
     }
     const scan::Manifest m = run();
     for (const auto& e : m.errors) {

@@ -27,7 +27,8 @@ nlohmann::json readJson(const fs::path& p) {
 class SampleBoothTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!fs::exists(kSample / "images" / "tpose_front.jpg")) return;
+    if (!fs::exists(kSample / "images" / "tpose_front.jpg"))
+      return;
     out_ = new fs::path(fs::temp_directory_path() /
                         ("bodybooth-sample-" + std::to_string(::getpid())));
     std::vector<scan::StepError> errors;
@@ -35,14 +36,16 @@ class SampleBoothTest : public ::testing::Test {
     manifest_ = new scan::Manifest(processCapture(images, *out_, PipelineOptions{}, errors));
   }
   static void TearDownTestSuite() {
-    if (out_) fs::remove_all(*out_);
+    if (out_)
+      fs::remove_all(*out_);
     delete out_;
     delete manifest_;
     out_ = nullptr;
     manifest_ = nullptr;
   }
   void SetUp() override {
-    if (!manifest_) GTEST_SKIP() << "sample booth not found at " << kSample;
+    if (!manifest_)
+      GTEST_SKIP() << "sample booth not found at " << kSample;
   }
   static fs::path* out_;
   static scan::Manifest* manifest_;
@@ -51,7 +54,8 @@ fs::path* SampleBoothTest::out_ = nullptr;
 scan::Manifest* SampleBoothTest::manifest_ = nullptr;
 
 TEST_F(SampleBoothTest, EveryStepSucceeds) {
-  for (const auto& e : manifest_->errors) ADD_FAILURE() << e.step << ": " << e.reason;
+  for (const auto& e : manifest_->errors)
+    ADD_FAILURE() << e.step << ": " << e.reason;
   EXPECT_TRUE(manifest_->ok());
   const scan::Manifest back = scan::readManifest(*out_);
   EXPECT_EQ(back, *manifest_);
@@ -82,10 +86,11 @@ struct JointCheck {
 };
 
 TEST_F(SampleBoothTest, JointsLieNearTheProjectedGroundTruth) {
-  const JointCheck arm_joints[] = {{"l_shoulder", "left_shoulder"},   {"r_shoulder", "right_shoulder"},
-                                   {"l_elbow", "left_elbow"},         {"r_elbow", "right_elbow"},
-                                   {"l_wrist", "left_wrist"},         {"r_wrist", "right_wrist"},
-                                   {"l_fingertip", "left_fingertip"}, {"r_fingertip", "right_fingertip"}};
+  const JointCheck arm_joints[] = {
+      {"l_shoulder", "left_shoulder"},   {"r_shoulder", "right_shoulder"},
+      {"l_elbow", "left_elbow"},         {"r_elbow", "right_elbow"},
+      {"l_wrist", "left_wrist"},         {"r_wrist", "right_wrist"},
+      {"l_fingertip", "left_fingertip"}, {"r_fingertip", "right_fingertip"}};
   const std::tuple<ViewId, const char*, const char*> views[] = {
       {ViewId::Front, "gt_tpose.json", "front"},
       {ViewId::Joint, "gt_joint.json", "front"},
@@ -98,8 +103,8 @@ TEST_F(SampleBoothTest, JointsLieNearTheProjectedGroundTruth) {
       ASSERT_TRUE(joints.contains(j.ours)) << scan::viewName(view) << " has no " << j.ours;
       const auto& t = gt["joints_2d"][camera][j.truth];
       const double e = (joints.at(j.ours) - Eigen::Vector2d(t[0], t[1])).norm();
-      std::printf("joint %-9s %-12s %5.1f px\n", std::string(scan::viewName(view)).c_str(),
-                  j.ours, e);
+      std::printf("joint %-9s %-12s %5.1f px\n", std::string(scan::viewName(view)).c_str(), j.ours,
+                  e);
       errors.push_back(e);
     }
     if (view != ViewId::Joint) {

@@ -8,7 +8,8 @@ namespace bodybooth::vision {
 namespace {
 
 TEST(ChainCodeTest, StepsAndCodesAreInverse) {
-  for (uint8_t c = 0; c < 8; ++c) EXPECT_EQ(chainCodeOf(chainStep(c)), c);
+  for (uint8_t c = 0; c < 8; ++c)
+    EXPECT_EQ(chainCodeOf(chainStep(c)), c);
   EXPECT_EQ(chainStep(0), cv::Point(1, 0));
   EXPECT_EQ(chainStep(2), cv::Point(0, -1));  // up on the screen
   EXPECT_EQ(chainStep(6), cv::Point(0, 1));
@@ -22,25 +23,31 @@ TEST(ChainCodeTest, SquareHasFourRunsOfEqualCodes) {
   ASSERT_EQ(chain.codes.size(), 12u);  // 4 sides × 3 steps
   // The codes of a square are four runs of one direction each, turning by 90°.
   for (size_t side = 0; side < 4; ++side) {
-    for (size_t k = 1; k < 3; ++k) EXPECT_EQ(chain.codes[3 * side + k], chain.codes[3 * side]);
+    for (size_t k = 1; k < 3; ++k)
+      EXPECT_EQ(chain.codes[3 * side + k], chain.codes[3 * side]);
     EXPECT_EQ((chain.codes[(3 * side + 3) % 12] + 8 - chain.codes[3 * side]) % 8 % 2, 0);
   }
   // Decoding walks the boundary and comes back to the start.
   const auto pixels = decodeChain(chain);
   EXPECT_EQ(pixels.size(), 12u);
   cv::Point p = chain.start;
-  for (uint8_t c : chain.codes) p += chainStep(c);
+  for (uint8_t c : chain.codes)
+    p += chainStep(c);
   EXPECT_EQ(p, chain.start);
-  for (const cv::Point& q : pixels) EXPECT_EQ(m.at<uint8_t>(q), 255);
+  for (const cv::Point& q : pixels)
+    EXPECT_EQ(m.at<uint8_t>(q), 255);
 }
 
 TEST(ChainCodeTest, DiagonalLineUsesDiagonalCodes) {
   cv::Mat m = cv::Mat::zeros(20, 20, CV_8UC1);
-  for (int i = 0; i < 6; ++i) m.at<uint8_t>(3 + i, 3 + i) = 255;
+  for (int i = 0; i < 6; ++i)
+    m.at<uint8_t>(3 + i, 3 + i) = 255;
   const ChainCode chain = boundaryChain(m);
   ASSERT_EQ(chain.codes.size(), 10u);  // out and back
-  for (size_t i = 0; i < 5; ++i) EXPECT_EQ(chain.codes[i], 7);
-  for (size_t i = 5; i < 10; ++i) EXPECT_EQ(chain.codes[i], 3);
+  for (size_t i = 0; i < 5; ++i)
+    EXPECT_EQ(chain.codes[i], 7);
+  for (size_t i = 5; i < 10; ++i)
+    EXPECT_EQ(chain.codes[i], 3);
 }
 
 TEST(ChainCodeTest, EmptyMaskGivesEmptyChain) {

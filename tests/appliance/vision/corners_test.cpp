@@ -14,7 +14,8 @@ std::vector<cv::Point2d> densePolygon(const std::vector<cv::Point2d>& vertices) 
     const cv::Point2d a = vertices[i];
     const cv::Point2d b = vertices[(i + 1) % vertices.size()];
     const int n = static_cast<int>(std::ceil(cv::norm(b - a)));
-    for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (double(k) / n));
+    for (int k = 0; k < n; ++k)
+      out.push_back(a + (b - a) * (double(k) / n));
   }
   return out;
 }
@@ -66,9 +67,11 @@ TEST(CornersTest, FalseTriangleRuleRejectsABump) {
   // A straight line with a narrow spike: with long arms the triangle at the base would be
   // sharp, but the spike lies farther than T_d from the arms.
   std::vector<cv::Point2d> curve;
-  for (int x = 0; x <= 200; ++x) curve.emplace_back(x, 0);
+  for (int x = 0; x <= 200; ++x)
+    curve.emplace_back(x, 0);
   std::vector<cv::Point2d> spiked = curve;
-  for (int y = 1; y <= 10; ++y) spiked.insert(spiked.begin() + 101, cv::Point2d(100, y));
+  for (int y = 1; y <= 10; ++y)
+    spiked.insert(spiked.begin() + 101, cv::Point2d(100, y));
   CornerOptions o;
   o.t_arm = 30;
   o.t_d = 3;
@@ -80,8 +83,10 @@ TEST(CornersTest, FalseTriangleRuleRejectsABump) {
 
 TEST(CornersTest, OpenCurveHasNoTrianglesAtItsEnds) {
   std::vector<cv::Point2d> curve;
-  for (int x = 0; x <= 50; ++x) curve.emplace_back(x, 0);
-  for (int y = 1; y <= 50; ++y) curve.emplace_back(50, y);
+  for (int x = 0; x <= 50; ++x)
+    curve.emplace_back(x, 0);
+  for (int y = 1; y <= 50; ++y)
+    curve.emplace_back(50, y);
   CornerOptions o;
   o.t_arm = 10;
   o.t_angle_deg = 120;

@@ -59,7 +59,7 @@ TEST(SegmentationTest, PlateSegmentationFindsAPlantedSubject) {
   });
   cv::Mat frame = plate.clone();
   frame(cv::Rect(40, 30, 50, 60)).setTo(cv::Vec3b(190, 200, 210));  // a white shirt
-  frame(cv::Rect(100, 30, 20, 60)) *= 0.7;                           // a shadow
+  frame(cv::Rect(100, 30, 20, 60)) *= 0.7;                          // a shadow
   SegmentationOptions o;
   o.check();
   const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
@@ -80,9 +80,9 @@ TEST(SegmentationTest, StatisticalModelNormalisesByEachPixelsSpread) {
     for (int y = 0; y < 40; ++y) {
       for (int x = 0; x < 80; ++x) {
         std::normal_distribution<float> n(0.f, x < 40 ? 12.f : 1.f);
-        f.at<cv::Vec3b>(y, x) =
-            cv::Vec3b(cv::saturate_cast<uint8_t>(160 + n(rng)), cv::saturate_cast<uint8_t>(80 + n(rng)),
-                      cv::saturate_cast<uint8_t>(60 + n(rng)));
+        f.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(160 + n(rng)),
+                                          cv::saturate_cast<uint8_t>(80 + n(rng)),
+                                          cv::saturate_cast<uint8_t>(60 + n(rng)));
       }
     }
     frames.push_back(f);

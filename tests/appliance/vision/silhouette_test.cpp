@@ -13,8 +13,8 @@ cv::Mat figure() {
   cv::rectangle(m, cv::Rect(80, 40, 40, 100), 255, cv::FILLED);
   cv::rectangle(m, cv::Rect(80, 140, 15, 80), 255, cv::FILLED);
   cv::rectangle(m, cv::Rect(105, 140, 15, 80), 255, cv::FILLED);
-  m.at<uint8_t>(10, 10) = 255;                                  // noise
-  cv::rectangle(m, cv::Rect(95, 70, 6, 6), 0, cv::FILLED);      // hole
+  m.at<uint8_t>(10, 10) = 255;                              // noise
+  cv::rectangle(m, cv::Rect(95, 70, 6, 6), 0, cv::FILLED);  // hole
   return m;
 }
 

@@ -31,12 +31,15 @@ cv::Mat bruteForceChamfer(const cv::Mat& mask) {
     const auto [dist, idx] = queue.top();
     queue.pop();
     const int y = idx / w, x = idx % w;
-    if (dist > d.at<int>(y, x)) continue;
+    if (dist > d.at<int>(y, x))
+      continue;
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
-        if (!dx && !dy) continue;
+        if (!dx && !dy)
+          continue;
         const int yy = y + dy, xx = x + dx;
-        if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
+        if (yy < 0 || xx < 0 || yy >= h || xx >= w)
+          continue;
         const int nd = dist + (dx && dy ? 4 : 3);
         if (nd < d.at<int>(yy, xx)) {
           d.at<int>(yy, xx) = nd;
@@ -68,7 +71,8 @@ TEST(SkeletonTest, BarHasItsMedialAxisAsLocalMaxima) {
   const cv::Mat d = chamferDistance34(m);
   EXPECT_EQ(d.at<int>(15, 30), 18);  // 6 px from the edge
   const cv::Mat s = localMaxima(d, 6);
-  for (int x = 12; x < 48; ++x) EXPECT_EQ(s.at<uint8_t>(15, x), 255) << x;
+  for (int x = 12; x < 48; ++x)
+    EXPECT_EQ(s.at<uint8_t>(15, x), 255) << x;
   EXPECT_EQ(cv::countNonZero(s.row(12)), 0);
 }
 
