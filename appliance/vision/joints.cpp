@@ -308,6 +308,16 @@ std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::P
   return std::pair{p, p + geom::Vec2(f[0], f[1])};
 }
 
+// The boundary above the cut line and its corners, recorded in `out` for the overlay.
+Contour boundaryWithCorners(const cv::Mat& mask, double h, const JointOptions& o,
+                            ViewAnalysis& out) {
+  Contour contour = boundary(mask);
+  out.contour = contour.pixels;
+  out.corners = detectCorners(contour.points, true,
+                              scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  return contour;
+}
+
 double silhouetteHeight(const Silhouette& s) {
   return static_cast<double>(s.bbox.height);
 }
@@ -387,10 +397,7 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
-  const Contour contour = boundary(mask);
-  out.contour = contour.pixels;
-  out.corners = detectCorners(contour.points, true,
-                              scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  const Contour contour = boundaryWithCorners(mask, h, o, out);
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
     return out;
@@ -458,10 +465,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
-  const Contour contour = boundary(mask);
-  out.contour = contour.pixels;
-  out.corners = detectCorners(contour.points, true,
-                              scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
+  const Contour contour = boundaryWithCorners(mask, h, o, out);
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   // The subject stands on the same spot as in the front view a few seconds earlier, and the
   // front view's armpits are the clearer ones (arms horizontal): its shoulders serve here.
