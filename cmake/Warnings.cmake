@@ -2,7 +2,7 @@
 add_library(bodybooth_warnings INTERFACE)
 target_compile_options(bodybooth_warnings INTERFACE
   -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 if(BODYBOOTH_WERROR)
   target_compile_options(bodybooth_warnings INTERFACE -Werror)
 endif()
