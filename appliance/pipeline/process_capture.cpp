@@ -167,39 +167,39 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     const auto it = outcomes.find(v);
     return it != outcomes.end() && it->second.silhouette && !it->second.analysis.failure;
   };
+  auto recordFailure = [&](ViewId v) {
+    const auto& failure = outcomes[v].analysis.failure;
+    if (failure)
+      fail(v, failure->step, failure->reason);
+  };
   auto analyse = [&](ViewId v, auto&& fn) {
     if (!ready(v))
       return;
-    ViewOutcome& o = outcomes[v];
-    o.analysis = fn(*o.silhouette);
-    if (o.analysis.failure)
-      fail(v, o.analysis.failure->step, o.analysis.failure->reason);
+    outcomes[v].analysis = fn(*outcomes[v].silhouette);
+    recordFailure(v);
   };
 
-  // Front view first (shoulders), then the joint view (arm lengths), then the arms in the
-  // front and arms-side views from those lengths, and the side view.
+  // The T-pose views first (shoulders, neck, head), then the joint view (arm lengths), then
+  // the arms of the T-pose views from those lengths, and the side view.
+  for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
+    analyse(v,
+            [&](const vision::Silhouette& s) { return vision::analyseTPose(s, options.joints); });
+  }
   vision::BodyParameters body;
-  analyse(ViewId::Front, [&](const vision::Silhouette& s) {
-    return vision::analyseTPose(s, nullptr, options.joints);
-  });
   const vision::Joints2D* front_joints =
-      outcomes.contains(ViewId::Front) ? &outcomes[ViewId::Front].analysis.joints : nullptr;
+      ready(ViewId::Front) ? &outcomes[ViewId::Front].analysis.joints : nullptr;
   analyse(ViewId::Joint, [&](const vision::Silhouette& s) {
     return vision::analyseJointView(s, front_joints, options.joints, body);
   });
-  if (body.left && body.right) {
-    for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
-      if (v == ViewId::Front && outcomes[v].analysis.failure)
-        continue;
-      analyse(v, [&](const vision::Silhouette& s) {
-        return vision::analyseTPose(s, &body, options.joints);
-      });
+  for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
+    if (!ready(v))
+      continue;
+    if (!body.left || !body.right) {
+      fail(v, "arm joints", "no arm lengths (the joint view failed)");
+      continue;
     }
-  } else {
-    for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
-      if (ready(v))
-        fail(v, "arm joints", "no arm lengths (the joint view failed)");
-    }
+    vision::locateArmJoints(*outcomes[v].silhouette, body, options.joints, outcomes[v].analysis);
+    recordFailure(v);
   }
   analyse(ViewId::Side,
           [&](const vision::Silhouette& s) { return vision::analyseSideView(s, options.joints); });

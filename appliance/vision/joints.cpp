@@ -392,8 +392,7 @@ std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow,
   return tip;
 }
 
-ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* body,
-                          const JointOptions& o) {
+ViewAnalysis analyseTPose(const Silhouette& silhouette, const JointOptions& o) {
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
@@ -410,15 +409,22 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
                        shoulder_line, h, o, out, "shoulders")) {
     return out;
   }
-  if (!body) {
-    return out;
-  }
+  return out;
+}
+
+void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
+                     const JointOptions& o, ViewAnalysis& out) {
+  const cv::Mat mask = cutMask(silhouette);
   for (const Side& side : {kLeft, kRight}) {
-    const std::optional<ArmLengths>& lengths = side.dir > 0 ? body->left : body->right;
+    const std::optional<ArmLengths>& lengths = side.dir > 0 ? body.left : body.right;
     if (!lengths) {
       out.failure = StepFailure{
           "arm joints", std::string("no ") + side.name + " arm lengths from the joint view"};
-      return out;
+      return;
+    }
+    if (!out.joints.contains(key(side, "shoulder")) || !out.joints.contains(key(side, "armpit"))) {
+      out.failure = StepFailure{"arm joints", std::string("no ") + side.name + " shoulder"};
+      return;
     }
     const cv::Point2d s = out.joints[key(side, "shoulder")];
     const std::vector<cv::Point2d> line =
@@ -428,7 +434,7 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
     if (!elbow) {
       out.failure = StepFailure{"arm joints", std::string("the ") + side.name +
                                                   " arm is shorter than its upper arm length"};
-      return out;
+      return;
     }
     const double tilt = std::atan2(elbow->y - s.y, std::abs(elbow->x - s.x)) * kDeg;
     if (std::abs(tilt) > o.max_arm_tilt_deg) {
@@ -437,14 +443,14 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
                                     std::to_string(static_cast<int>(std::lround(std::abs(tilt)))) +
                                     (tilt > 0 ? "° below" : "° above") +
                                     " horizontal (stretch both arms out horizontally)"};
-      return out;
+      return;
     }
     out.joints[key(side, "elbow")] = *elbow;
     const auto wrist = alongPolyline(line, elbow_index - 1, *elbow, lengths->lower_px, nullptr);
     if (!wrist) {
       out.failure =
           StepFailure{"arm joints", std::string("the ") + side.name + " arm ends before its wrist"};
-      return out;
+      return;
     }
     const cv::Point2d refined =
         narrowestSlice(mask, *wrist, side.dir, o.wrist_window * lengths->lower_px);
@@ -453,11 +459,10 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* bo
     if (!tip) {
       out.failure =
           StepFailure{"fingertip", std::string("no hand beyond the ") + side.name + " wrist"};
-      return out;
+      return;
     }
     out.joints[key(side, "fingertip")] = *tip;
   }
-  return out;
 }
 
 ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,

@@ -71,10 +71,12 @@ struct ViewAnalysis {
   std::optional<StepFailure> failure;              // the first step that failed
 };
 
-// Front view and arms-side view (T-pose): shoulders, neck, head top; with `body`, also
-// elbows, wrists and fingertips.
-ViewAnalysis analyseTPose(const Silhouette& silhouette, const BodyParameters* body,
-                          const JointOptions& options);
+// Front view and arms-side view (T-pose): armpits, shoulders, neck, head top.
+ViewAnalysis analyseTPose(const Silhouette& silhouette, const JointOptions& options);
+// Adds the elbows, wrists and fingertips of a T-pose view to its analysis (which must have
+// the shoulders), from the arm lengths of the joint view; sets analysis.failure on failure.
+void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
+                     const JointOptions& options, ViewAnalysis& analysis);
 // Joint view: shoulders, elbows, wrists and fingertips; fills `body` with the arm lengths.
 // `front_shoulders` (may be null) stands in when the joint view shows no armpit.
 ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,

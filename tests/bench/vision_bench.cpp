@@ -43,6 +43,17 @@ const Frames& frames(int width) {
   return cache.emplace(width, std::move(f)).first->second;
 }
 
+// The background model of a frame set and the raw (uncleaned) mask of one of its images.
+struct Segmented {
+  BackgroundModel model;
+  cv::Mat raw;
+};
+Segmented segmented(const Frames& f, const cv::Mat& image, const SegmentationOptions& so) {
+  Segmented s{BackgroundModel::fromPlate(f.plate, so), {}};
+  segment(s.model, image, so, s.raw);
+  return s;
+}
+
 void BM_MemcpyFloor(benchmark::State& state) {
   const cv::Mat& src = frames(static_cast<int>(state.range(0))).tpose;
   cv::Mat dst(src.size(), src.type());
@@ -79,25 +90,20 @@ void BM_Mog2(benchmark::State& state) {
 
 void BM_Silhouette(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
-  SegmentationOptions so;
-  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
-  cv::Mat raw;
-  segment(model, f.tpose, so, raw);
+  const SegmentationOptions so;
+  const Segmented seg = segmented(f, f.tpose, so);
   SilhouetteOptions o;
   for (auto _ : state) {
-    cv::Mat cleaned = cleanMask(raw, o);
-    refineBoundary(model, f.tpose, so, cleaned);
+    cv::Mat cleaned = cleanMask(seg.raw, o);
+    refineBoundary(seg.model, f.tpose, so, cleaned);
     benchmark::DoNotOptimize(extractSilhouette(cleaned, o));
   }
 }
 
 void BM_ChamferSkeleton(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
-  SegmentationOptions so;
-  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
-  cv::Mat raw;
-  segment(model, f.joint, so, raw);
-  const cv::Mat mask = cleanMask(raw, SilhouetteOptions{});
+  const cv::Mat mask =
+      cleanMask(segmented(f, f.joint, SegmentationOptions{}).raw, SilhouetteOptions{});
   const cv::Rect roi = cv::boundingRect(mask);
   for (auto _ : state) {
     benchmark::DoNotOptimize(localMaxima(chamferDistance34(mask(roi)), 6).data);
@@ -106,10 +112,7 @@ void BM_ChamferSkeleton(benchmark::State& state) {
 
 void BM_CvDistanceTransformFullFrame(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
-  SegmentationOptions so;
-  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
-  cv::Mat raw;
-  segment(model, f.joint, so, raw);
+  const cv::Mat raw = segmented(f, f.joint, SegmentationOptions{}).raw;
   cv::Mat dist;
   for (auto _ : state) {
     cv::distanceTransform(raw, dist, cv::DIST_L2, 3);
@@ -134,7 +137,9 @@ void BM_FrontViewPipeline(benchmark::State& state) {
     cv::Mat cleaned = cleanMask(raw, sil);
     refineBoundary(model, f.tpose, so, cleaned);
     const SilhouetteResult s = extractSilhouette(cleaned, sil);
-    benchmark::DoNotOptimize(analyseTPose(*s.silhouette, &body, jo));
+    ViewAnalysis a = analyseTPose(*s.silhouette, jo);
+    locateArmJoints(*s.silhouette, body, jo, a);
+    benchmark::DoNotOptimize(a);
   }
 }
 
