@@ -15,32 +15,27 @@ using scan::ViewId;
 
 namespace {
 
-std::string viewLabel(ViewId v) {
+// Per view: the label in messages and the image file in a capture directory.
+struct ViewFiles {
+  const char* label;
+  const char* capture_file;
+};
+ViewFiles viewFiles(ViewId v) {
   switch (v) {
     case ViewId::Front:
-      return "front view";
+      return {"front view", "tpose_front.jpg"};
     case ViewId::Side:
-      return "side view";
+      return {"side view", "tpose_side.jpg"};
     case ViewId::Joint:
-      return "joint view";
+      return {"joint view", "joint_front.jpg"};
     case ViewId::ArmsSide:
-      return "arms-side view";
+      return {"arms-side view", "armsside_front.jpg"};
   }
-  return "view";
+  return {"view", ""};
 }
 
-const char* captureFileName(ViewId v) {
-  switch (v) {
-    case ViewId::Front:
-      return "tpose_front.jpg";
-    case ViewId::Side:
-      return "tpose_side.jpg";
-    case ViewId::Joint:
-      return "joint_front.jpg";
-    case ViewId::ArmsSide:
-      return "armsside_front.jpg";
-  }
-  return "";
+std::string viewLabel(ViewId v) {
+  return viewFiles(v).label;
 }
 
 cv::Mat loadImage(const fs::path& path, const std::string& label,
@@ -80,7 +75,7 @@ void PipelineOptions::check() const {
 }
 
 fs::path captureImagePath(const fs::path& capture_dir, ViewId view) {
-  return capture_dir / "images" / captureFileName(view);
+  return capture_dir / "images" / viewFiles(view).capture_file;
 }
 
 CaptureImages loadCapture(const fs::path& capture_dir, std::vector<scan::StepError>& errors) {
