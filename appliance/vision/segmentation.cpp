@@ -7,6 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+// The per-pixel loops vectorise (with -fno-trapping-math, set for this file); on x86-64 the
+// plate loop is also built for AVX2 and picked at run time.
+#if defined(__x86_64__)
+#define BODYBOOTH_SIMD_CLONES __attribute__((target_clones("avx2", "sse4.1", "default")))
+#else
+#define BODYBOOTH_SIMD_CLONES
+#endif
+
 namespace bodybooth::vision {
 namespace {
 
@@ -55,8 +63,10 @@ struct Classified {
   float cd2_booth;
 };
 
+// Branch-free so that the row loops vectorise; `shadow` is 1 to apply the booth-shadow
+// discount and 0 not to.
 inline Classified classify(float f0, float f1, float f2, float e0, float e1, float e2, float b0,
-                           float b1, float b2, bool booth_shadow) {
+                           float b1, float b2, float shadow) {
   const float ee = std::max(e0 * e0 + e1 * e1 + e2 * e2, 1e-3f);
   const float inv = 1.f / ee;
   const float fe = f0 * e0 + f1 * e1 + f2 * e2;
@@ -67,38 +77,57 @@ inline Classified classify(float f0, float f1, float f2, float e0, float e1, flo
   const float eb = e0 * b0 + e1 * b1 + e2 * b2;
   const float ru = (f0 * b0 + f1 * b1 + f2 * b2) - alpha * eb;
   const float uu = std::max(1.f - eb * eb * inv, 1e-6f);
-  const bool discount = booth_shadow && ru > 0.f && alpha < 1.f;
-  const float cd2_booth = discount ? std::max(cd2 - ru * ru / uu, 0.f) : cd2;
+  const float discount = shadow * static_cast<float>(ru > 0.f) * static_cast<float>(alpha < 1.f);
+  const float cd2_booth = std::max(cd2 - discount * ru * ru / uu, 0.f);
   return {alpha, cd2, cd2_booth};
 }
 
-__attribute__((target_clones("avx2", "default"))) void classifyRowPlate(
-    const uint8_t* __restrict f, const uint8_t* __restrict e, uint8_t* __restrict out, int n,
-    cv::Vec3f booth, float alpha_low, float alpha_high, float t2, bool booth_shadow) {
+// The plate form of classify() without a division: every test is multiplied through by E·E
+// (and by the booth direction's squared length), which are positive. Same decisions as
+// classify() up to float rounding.
+BODYBOOTH_SIMD_CLONES void classifyRowPlate(const uint8_t* __restrict f,
+                                            const uint8_t* __restrict e, uint8_t* __restrict out,
+                                            int n, cv::Vec3f booth, float alpha_low,
+                                            float alpha_high, float t2, float shadow) {
   const float b0 = booth[0];
   const float b1 = booth[1];
   const float b2 = booth[2];
   for (int i = 0; i < n; ++i) {
-    const Classified c = classify(f[3 * i], f[3 * i + 1], f[3 * i + 2], e[3 * i], e[3 * i + 1],
-                                  e[3 * i + 2], b0, b1, b2, booth_shadow);
-    const bool subject = (c.cd2_booth > t2) | (c.alpha < alpha_low) | (c.alpha > alpha_high);
-    out[i] = subject ? 255 : 0;
+    const float f0 = f[3 * i];
+    const float f1 = f[3 * i + 1];
+    const float f2 = f[3 * i + 2];
+    const float e0 = e[3 * i];
+    const float e1 = e[3 * i + 1];
+    const float e2 = e[3 * i + 2];
+    const float ee = std::max(e0 * e0 + e1 * e1 + e2 * e2, 1e-3f);
+    const float fe = f0 * e0 + f1 * e1 + f2 * e2;
+    const float ff = f0 * f0 + f1 * f1 + f2 * f2;
+    const float eb = e0 * b0 + e1 * b1 + e2 * b2;
+    const float fb = f0 * b0 + f1 * b1 + f2 * b2;
+    const float cd2_ee = std::max(ff * ee - fe * fe, 0.f);   // CD² · E·E
+    const float ru_ee = fb * ee - fe * eb;                   // (r·u) · E·E
+    const float uu_ee = std::max(ee - eb * eb, 1e-6f * ee);  // |u|² · E·E
+    const float discount =
+        shadow * static_cast<float>(ru_ee > 0.f) * static_cast<float>(fe < ee);  // α < 1
+    const bool chroma = (cd2_ee - t2 * ee) * uu_ee > discount * ru_ee * ru_ee;
+    const bool subject = chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee);
+    out[i] = static_cast<uint8_t>(-static_cast<int>(subject));
   }
 }
 
 // Statistical model: per pixel [μ0 μ1 μ2 s0 s1 s2 1/b pad] with s_c = 1/σ_c.
 void classifyRowStatistical(const uint8_t* f, const float* stat, uint8_t* out, int n,
                             cv::Vec3f booth, float alpha_low, float alpha_high, float t2,
-                            bool booth_shadow) {
+                            float shadow) {
   for (int i = 0; i < n; ++i) {
     const float* p = stat + 8 * i;
     const Classified c = classify(f[3 * i] * p[3], f[3 * i + 1] * p[4], f[3 * i + 2] * p[5],
                                   p[0] * p[3], p[1] * p[4], p[2] * p[5], booth[0] * p[3],
-                                  booth[1] * p[4], booth[2] * p[5], booth_shadow);
+                                  booth[1] * p[4], booth[2] * p[5], shadow);
     const float inv_b = p[6];
     const bool subject =
         (c.cd2_booth * inv_b * inv_b > t2) | (c.alpha < alpha_low) | (c.alpha > alpha_high);
-    out[i] = subject ? 255 : 0;
+    out[i] = static_cast<uint8_t>(-static_cast<int>(subject));
   }
 }
 
@@ -200,7 +229,7 @@ BackgroundModel BackgroundModel::fromFrames(const std::vector<cv::Mat>& frames,
       for (int x = 0; x < size.width; ++x) {
         float* p = s + 8 * x;
         const Classified c = classify(fr[3 * x] * p[3], fr[3 * x + 1] * p[4], fr[3 * x + 2] * p[5],
-                                      p[0] * p[3], p[1] * p[4], p[2] * p[5], 0.f, 0.f, 0.f, false);
+                                      p[0] * p[3], p[1] * p[4], p[2] * p[5], 0.f, 0.f, 0.f, 0.f);
         p[7] += c.cd2;
       }
     }
@@ -220,7 +249,7 @@ BackgroundModel BackgroundModel::fromFrames(const std::vector<cv::Mat>& frames,
 Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
                       const cv::Vec3f& booth_unit) {
   const Classified c = classify(observed[0], observed[1], observed[2], expected[0], expected[1],
-                                expected[2], booth_unit[0], booth_unit[1], booth_unit[2], true);
+                                expected[2], booth_unit[0], booth_unit[1], booth_unit[2], 1.f);
   return {c.alpha, std::sqrt(c.cd2), std::sqrt(c.cd2_booth)};
 }
 
@@ -240,11 +269,11 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
     if (model.statistical()) {
       classifyRowStatistical(filtered.ptr<uint8_t>(y), model.stat_.ptr<float>(y),
                              mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
-                             options.alpha_high, t2, options.booth_shadow);
+                             options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
     } else {
       classifyRowPlate(filtered.ptr<uint8_t>(y), model.filtered_.ptr<uint8_t>(y),
                        mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
-                       options.alpha_high, t2, options.booth_shadow);
+                       options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
     }
   }
 }

@@ -114,3 +114,51 @@ TEST(SegmentationTest, RejectsBadInput) {
 
 }  // namespace
 }  // namespace bodybooth::vision
+
+namespace bodybooth::vision {
+namespace {
+
+// The vectorised, division-free plate kernel decides like the reference per-pixel
+// classification (distortion()) except within float rounding of a threshold.
+TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
+  std::mt19937 rng(21);
+  cv::Mat plate(64, 256, CV_8UC3);
+  cv::Mat frame(64, 256, CV_8UC3);
+  cv::randu(plate, 0, 256);
+  cv::randu(frame, 0, 256);
+  // Half the frame is the plate with small changes, so both outcomes are common.
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < 256; ++x) {
+      const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
+      frame.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(e[0] * 0.8 + rng() % 9),
+                                            cv::saturate_cast<uint8_t>(e[1] * 0.8 + rng() % 9),
+                                            cv::saturate_cast<uint8_t>(e[2] * 0.8 + rng() % 9));
+    }
+  }
+  SegmentationOptions o;
+  o.prefilter_px = 1;
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  cv::Mat mask;
+  segment(model, frame, o, mask);
+  int disagreements = 0;
+  int subjects = 0;
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 256; ++x) {
+      const Distortion d =
+          distortion(frame.at<cv::Vec3b>(y, x), plate.at<cv::Vec3b>(y, x), model.boothColour());
+      const bool near = std::abs(d.cd_booth - o.chroma_threshold) < 0.05f ||
+                        std::abs(d.alpha - o.alpha_low) < 1e-4f ||
+                        std::abs(d.alpha - o.alpha_high) < 1e-4f;
+      const bool expected =
+          d.cd_booth > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
+      subjects += expected;
+      if (!near && expected != (mask.at<uint8_t>(y, x) != 0)) ++disagreements;
+    }
+  }
+  EXPECT_EQ(disagreements, 0);
+  EXPECT_GT(subjects, 64 * 256 / 4);
+  EXPECT_LT(subjects, 64 * 256 * 3 / 4);
+}
+
+}  // namespace
+}  // namespace bodybooth::vision
