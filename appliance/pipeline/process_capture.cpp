@@ -128,8 +128,9 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     }
     const auto model = vision::BackgroundModel::fromPlate(plate, options.segmentation);
     cv::Mat raw;
-    vision::segment(model, image, options.segmentation, raw);
-    cv::Mat cleaned = vision::cleanMask(raw, options.silhouette);
+    const cv::Rect region = vision::findSubjectRegion(model, image, options.segmentation);
+    vision::segment(model, image, options.segmentation, raw, region);
+    cv::Mat cleaned = vision::cleanMask(raw, options.silhouette, region);
     vision::refineBoundary(model, image, options.segmentation, cleaned);
     vision::SilhouetteResult sil = vision::extractSilhouette(cleaned, options.silhouette);
     if (v == ViewId::Side && sil.silhouette) {

@@ -9,14 +9,6 @@
 namespace bodybooth::vision {
 namespace {
 
-double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b) {
-  const cv::Point2d ab = b - a;
-  const double len2 = ab.dot(ab);
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  const cv::Point2d d = p - (a + t * ab);
-  return std::sqrt(d.dot(d));
-}
-
 class Curve {
  public:
   Curve(std::span<const cv::Point2d> points, bool closed) : points_(points), closed_(closed) {}
@@ -77,6 +69,14 @@ void CornerOptions::check() const {
   if (suppression_px < 0.0) {
     throw std::invalid_argument("corner options: suppression_px must not be negative");
   }
+}
+
+double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b) {
+  const cv::Point2d ab = b - a;
+  const double len2 = ab.dot(ab);
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const cv::Point2d d = p - (a + t * ab);
+  return std::sqrt(d.dot(d));
 }
 
 std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points) {

@@ -47,4 +47,7 @@ double signedAreaOnScreen(std::span<const cv::Point2d> polygon);
 
 std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points);
 
+// Distance of p from the segment ab (px).
+double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b);
+
 }  // namespace bodybooth::vision

@@ -341,6 +341,7 @@ void JointOptions::check() const {
   positive(max_arm_tilt_deg, "max_arm_tilt_deg");
   positive(min_skeleton_px, "min_skeleton_px");
   positive(skeleton_gap, "skeleton_gap");
+  positive(skeleton_suppression, "skeleton_suppression");
   for (double a : {contour_t_angle_deg, skeleton_t_angle_deg}) {
     if (!(a > 0.0 && a < 180.0)) {
       throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");
@@ -491,8 +492,11 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   cv::Mat full_distance = cv::Mat::zeros(mask.size(), CV_32S);
   distance.copyTo(full_distance(roi));
 
-  const CornerOptions skeleton_corners =
+  CornerOptions skeleton_corners =
       scaled(o.skeleton_t_arm, o.skeleton_t_d, o.skeleton_t_angle_deg, h);
+  // The wrist bend and the hand's own corners are close along the chain: a sharper corner in
+  // the hand must not hide the wrist.
+  skeleton_corners.suppression_px = o.skeleton_suppression * skeleton_corners.t_arm;
   for (const Side& side : {kLeft, kRight}) {
     const cv::Point2d s = out.joints[key(side, "shoulder")];
     const cv::Point shoulder(static_cast<int>(std::lround(s.x)),
@@ -533,9 +537,19 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
                                                    "forearms up, hands out)"};
       return out;
     }
+    // Wrist: the corner farthest out beyond the elbow up to which the forearm is straight
+    // (every chain point within T_d of the segment elbow–corner). Corners from noise on the
+    // forearm are passed over; the hand's corners lie beyond the bend and fail the test.
     const Corner* wrist = nullptr;
     for (const Corner& c : corners) {
-      if (c.index < elbow->index && (!wrist || c.index > wrist->index))
+      if (c.index >= elbow->index || (wrist && c.index > wrist->index))
+        continue;
+      bool straight = true;
+      for (int i = c.index + 1; i < elbow->index && straight; ++i) {
+        straight = distanceToSegment(points[static_cast<size_t>(i)], c.point, elbow->point) <=
+                   skeleton_corners.t_d;
+      }
+      if (straight)
         wrist = &c;
     }
     if (!wrist || wrist->point.y >= elbow->point.y) {
@@ -557,7 +571,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     }
     const cv::Point2d e1 = elbow->point;
     cv::Point2d c = e1;
-    cv::Point2d w = wrist->point;
+    const cv::Point2d w = wrist->point;
     if (o.elbow_refinement == ElbowRefinement::kThesisMidpoint) {
       // §5.5: extend S→E' to the boundary at B; C is the middle of E'B.
       const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
@@ -572,28 +586,21 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       c = 0.5 * (e1 + b);
     } else {
       // The corner of a bent tube's medial axis lies inside the bend; the joint is where the
-      // axes of the two straight segments meet (2D line intersection, 2.1.12–13).
+      // axes of the two straight segments meet (2D line intersection, 2.1.12–13). The wrist
+      // stays at its corner: beyond it the hand's skeleton branches into the fingers, so there
+      // is no straight axis to intersect.
       const int margin = static_cast<int>(std::lround(skeleton_corners.t_arm));
       const auto upper =
           fitAxis(chain, elbow->index + margin, static_cast<int>(chain.size()) - 1 - margin);
       const auto fore = fitAxis(chain, wrist->index + margin, elbow->index - margin);
-      const auto hand = fitAxis(chain, 0, wrist->index - margin);
       if (upper && fore) {
         if (const auto x =
                 geom::intersectLines(upper->first, upper->second, fore->first, fore->second)) {
           c = {x->point.x(), x->point.y()};
         }
       }
-      if (fore && hand) {
-        if (const auto x =
-                geom::intersectLines(fore->first, fore->second, hand->first, hand->second)) {
-          w = {x->point.x(), x->point.y()};
-        }
-      }
       if (norm(c - e1) > skeleton_corners.t_arm)
         c = e1;  // nearly straight: keep the corner
-      if (norm(w - wrist->point) > skeleton_corners.t_arm)
-        w = wrist->point;
     }
     out.joints[key(side, "elbow_skeleton")] = e1;
     out.joints[key(side, "elbow")] = c;

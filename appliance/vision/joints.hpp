@@ -32,7 +32,8 @@ struct JointOptions {
   double skeleton_t_arm = 0.03;         // arm skeleton corners: T_arm (fraction of H)
   double skeleton_t_d = 0.01;           // arm skeleton corners: T_d (fraction of H)
   double skeleton_t_angle_deg = 165.0;  // arm skeleton corners: T_angle (degrees)
-  double skeleton_gap = 0.06;           // widest skeleton gap the chain bridges (fraction of H)
+  double skeleton_suppression = 0.5;  // skeleton corners: local-minimum window (fraction of T_arm)
+  double skeleton_gap = 0.06;         // widest skeleton gap the chain bridges (fraction of H)
   // Armpits lie closer than this to the body's centre column (fraction of H); hands do not.
   double torso_half_width = 0.3;
   double head_height = 0.13;  // the head's widest row is within this of the top (fraction of H)

@@ -153,6 +153,12 @@ void SegmentationOptions::check() const {
   if (!(coverage > 0.f && coverage < 1.f)) {
     fail("coverage must be in (0, 1), got " + std::to_string(coverage));
   }
+  if (coarse_step_px < 1 || coarse_step_px > 16) {
+    fail("coarse_step_px must be from 1 to 16, got " + std::to_string(coarse_step_px));
+  }
+  if (region_margin_px < 0) {
+    fail("region_margin_px must not be negative, got " + std::to_string(region_margin_px));
+  }
   if (refine_radius_px < 0 || refine_radius_px > 8) {
     fail("refine_radius_px must be from 0 to 8, got " + std::to_string(refine_radius_px));
   }
@@ -164,6 +170,10 @@ BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
   BackgroundModel model;
   model.raw_ = plate_bgr.clone();
   model.filtered_ = prefilter(model.raw_, options.prefilter_px).clone();
+  const int step = std::max(options.coarse_step_px, 1);
+  cv::resize(model.raw_, model.coarse_,
+             {std::max(1, model.raw_.cols / step), std::max(1, model.raw_.rows / step)}, 0, 0,
+             cv::INTER_AREA);
   model.booth_ = medianColour(model.raw_);
   return model;
 }
@@ -253,8 +263,8 @@ Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
   return {c.alpha, std::sqrt(c.cd2), std::sqrt(c.cd2_booth)};
 }
 
-void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
-             const SegmentationOptions& options, cv::Mat& mask) {
+namespace {
+void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr) {
   requireBgr(frame_bgr, "frame");
   if (frame_bgr.size() != model.size()) {
     throw std::invalid_argument("frame is " + std::to_string(frame_bgr.cols) + "x" +
@@ -262,34 +272,103 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                 std::to_string(model.size().width) + "x" +
                                 std::to_string(model.size().height));
   }
-  const cv::Mat filtered = prefilter(frame_bgr, options.prefilter_px);
+}
+}  // namespace
+
+void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
+             const SegmentationOptions& options, cv::Mat& mask) {
+  segment(model, frame_bgr, options, mask, cv::Rect(cv::Point(0, 0), frame_bgr.size()));
+}
+
+void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
+             const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region) {
+  checkFrame(model, frame_bgr);
   mask.create(frame_bgr.size(), CV_8UC1);
+  const cv::Rect roi = region & cv::Rect(cv::Point(0, 0), frame_bgr.size());
+  if (roi != cv::Rect(cv::Point(0, 0), frame_bgr.size())) {
+    mask.setTo(0);
+  }
+  if (roi.empty()) {
+    return;
+  }
+  // Filtering a sub-image reads the pixels around it, so the region's edge is filtered as in
+  // the whole frame.
+  const cv::Mat filtered = prefilter(frame_bgr(roi), options.prefilter_px);
   const float t2 = options.chroma_threshold * options.chroma_threshold;
-  for (int y = 0; y < filtered.rows; ++y) {
+  const float shadow = options.booth_shadow ? 1.f : 0.f;
+  for (int y = 0; y < roi.height; ++y) {
+    uint8_t* out = mask.ptr<uint8_t>(roi.y + y) + roi.x;
     if (model.statistical()) {
-      classifyRowStatistical(filtered.ptr<uint8_t>(y), model.stat_.ptr<float>(y),
-                             mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
-                             options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
+      classifyRowStatistical(
+          filtered.ptr<uint8_t>(y), model.statistics().ptr<float>(roi.y + y) + 8 * roi.x, out,
+          roi.width, model.boothColour(), options.alpha_low, options.alpha_high, t2, shadow);
     } else {
-      classifyRowPlate(filtered.ptr<uint8_t>(y), model.filtered_.ptr<uint8_t>(y),
-                       mask.ptr<uint8_t>(y), filtered.cols, model.booth_, options.alpha_low,
-                       options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
+      classifyRowPlate(filtered.ptr<uint8_t>(y),
+                       model.filtered().ptr<uint8_t>(roi.y + y) + 3 * roi.x, out, roi.width,
+                       model.boothColour(), options.alpha_low, options.alpha_high, t2, shadow);
     }
   }
 }
 
-void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                    const SegmentationOptions& options, cv::Mat& mask) {
-  const int r = options.refine_radius_px;
-  if (r == 0) {
-    return;
+cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                           const SegmentationOptions& options) {
+  checkFrame(model, frame_bgr);
+  const cv::Rect whole(cv::Point(0, 0), frame_bgr.size());
+  const int step = options.coarse_step_px;
+  if (model.statistical() || step <= 1) {
+    return whole;
   }
+  // Area averaging is the coarse pass's noise filter; the plate's coarse copy is made once.
+  cv::Mat coarse;
+  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
+  cv::Mat coarse_mask(coarse.size(), CV_8UC1);
+  const float t2 = options.chroma_threshold * options.chroma_threshold;
+  for (int y = 0; y < coarse.rows; ++y) {
+    classifyRowPlate(coarse.ptr<uint8_t>(y), model.coarse().ptr<uint8_t>(y),
+                     coarse_mask.ptr<uint8_t>(y), coarse.cols, model.boothColour(),
+                     options.alpha_low, options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
+  }
+  // Join the body's parts (an arm thinned by the averaging), then keep the largest region.
+  cv::morphologyEx(coarse_mask, coarse_mask, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(coarse_mask, labels, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int i = 1; i < n; ++i) {
+    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
+      best = i;
+    }
+  }
+  if (best == 0) {
+    return {};
+  }
+  const double sx = static_cast<double>(frame_bgr.cols) / coarse.cols;
+  const double sy = static_cast<double>(frame_bgr.rows) / coarse.rows;
+  const int m = options.region_margin_px;
+  const int x0 = static_cast<int>(stats.at<int>(best, cv::CC_STAT_LEFT) * sx) - m;
+  const int y0 = static_cast<int>(stats.at<int>(best, cv::CC_STAT_TOP) * sy) - m;
+  const int x1 =
+      static_cast<int>(std::ceil(
+          (stats.at<int>(best, cv::CC_STAT_LEFT) + stats.at<int>(best, cv::CC_STAT_WIDTH)) * sx)) +
+      m;
+  const int y1 =
+      static_cast<int>(std::ceil(
+          (stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT)) * sy)) +
+      m;
+  return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & whole;
+}
+
+namespace {
+// refineBoundary() on (sub-)images of the same size; `mask` may be a view into a larger mask.
+void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, float coverage,
+                      cv::Mat mask) {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::Mat inner;
   cv::Mat outer;
   cv::erode(mask, inner, kernel, cv::Point(-1, -1), r);
   cv::dilate(mask, outer, kernel, cv::Point(-1, -1), 1);
-  const cv::Mat& plate = model.raw();
   const int h = mask.rows;
   const int w = mask.cols;
   const int search = r + 1;
@@ -333,10 +412,29 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
       }
       if (den < 1.f)
         continue;  // subject colour ≈ background: no evidence either way
-      refined.at<uint8_t>(y, x) = num >= options.coverage * den ? 255 : 0;
+      refined.at<uint8_t>(y, x) = num >= coverage * den ? 255 : 0;
     }
   }
-  mask = refined;
+  refined.copyTo(mask);
+}
+}  // namespace
+
+void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                    const SegmentationOptions& options, cv::Mat& mask) {
+  const int r = options.refine_radius_px;
+  if (r == 0) {
+    return;
+  }
+  // Work in the subject's box, widened by the band and the search around it.
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.empty()) {
+    return;
+  }
+  const int pad = r + 3;
+  const cv::Rect work =
+      cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+      cv::Rect(cv::Point(0, 0), mask.size());
+  refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, mask(work));
 }
 
 }  // namespace bodybooth::vision

@@ -30,8 +30,10 @@ struct SegmentationOptions {
   float alpha_high = 1.5f;        // α above: subject (brighter than any highlight)
   float chroma_threshold = 8.0f;  // CD above: subject (DN with a plate; b_i units when statistical)
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
-  float coverage = 0.5f;     // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
-  int refine_radius_px = 2;  // boundary band half-width for the coverage refinement (px)
+  float coverage = 0.5f;      // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
+  int refine_radius_px = 2;   // boundary band half-width for the coverage refinement (px)
+  int coarse_step_px = 4;     // findSubjectRegion: the coarse pass averages step×step px blocks
+  int region_margin_px = 24;  // findSubjectRegion: margin around the coarse subject (px)
   // Throws std::invalid_argument naming the first bad field.
   void check() const;
 };
@@ -50,13 +52,16 @@ class BackgroundModel {
   const cv::Mat& raw() const { return raw_; }              // mean colour, 8-bit BGR, unfiltered
   const cv::Mat& filtered() const { return filtered_; }    // the same, pre-filtered
   const cv::Vec3f& boothColour() const { return booth_; }  // unit vector, BGR
+  // Plate model only (else empty): raw() averaged in coarse_step_px blocks.
+  const cv::Mat& coarse() const { return coarse_; }
+  // Statistical model only (else empty): per pixel μ_c (3), 1/σ_c (3), 1/b_i and a pad,
+  // interleaved as CV_32FC(8).
+  const cv::Mat& statistics() const { return stat_; }
 
  private:
-  friend void segment(const BackgroundModel&, const cv::Mat&, const SegmentationOptions&, cv::Mat&);
   cv::Mat raw_;
   cv::Mat filtered_;
-  // Statistical model only: per pixel μ_c/σ_c² (3), 1/σ_c² (3), 1/Σ(μ_c/σ_c)² and 1/b_i,
-  // interleaved as CV_32FC(8).
+  cv::Mat coarse_;
   cv::Mat stat_;
   cv::Vec3f booth_{1.f, 0.f, 0.f};
 };
@@ -74,6 +79,16 @@ Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
 // subject). Only the thresholded distortions; no morphology. `mask` is (re)allocated.
 void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
              const SegmentationOptions& options, cv::Mat& mask);
+// The same inside `region` only; the mask is 0 outside it.
+void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
+             const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region);
+
+// Where the subject is, so that the full-resolution work stays there: a pass over the frame
+// averaged in coarse_step_px blocks, the largest region it finds (after a closing), scaled
+// back and widened by region_margin_px. Empty when nothing differs from the plate; the whole
+// frame for a statistical model.
+cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                           const SegmentationOptions& options);
 
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
 // `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the

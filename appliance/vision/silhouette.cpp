@@ -53,7 +53,16 @@ void SilhouetteOptions::check() const {
 }
 
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
-  cv::Mat m = raw != 0;
+  return cleanMask(raw, options, cv::Rect(cv::Point(0, 0), raw.size()));
+}
+
+cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region) {
+  cv::Mat out = cv::Mat::zeros(raw.size(), CV_8UC1);
+  const cv::Rect roi = region & cv::Rect(cv::Point(0, 0), raw.size());
+  if (roi.empty()) {
+    return out;
+  }
+  cv::Mat m = raw(roi) != 0;
   if (options.open_px > 1) {
     cv::morphologyEx(m, m, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, {options.open_px, options.open_px}));
@@ -73,15 +82,14 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
       best = i;
     }
   }
-  cv::Mat out = cv::Mat::zeros(raw.size(), CV_8UC1);
   if (best == 0) {
     return out;
   }
-  out.setTo(255, labels == best);
+  out(roi).setTo(255, labels == best);
   // Fill holes: background not 4-connected to the border of the component's box.
-  const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                     stats.at<int>(best, cv::CC_STAT_WIDTH),
-                     stats.at<int>(best, cv::CC_STAT_HEIGHT));
+  const cv::Rect box(
+      roi.x + stats.at<int>(best, cv::CC_STAT_LEFT), roi.y + stats.at<int>(best, cv::CC_STAT_TOP),
+      stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
   cv::Mat padded;
   cv::copyMakeBorder(out(box), padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
   cv::Mat outside = padded.clone();
@@ -140,13 +148,14 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
   return std::nullopt;
 }
 
-SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& options) {
+SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options) {
   SilhouetteResult result;
   Silhouette s;
-  s.mask = cleanMask(raw, options);
-  const cv::Moments m = cv::moments(s.mask, true);
+  s.mask = cleaned;
+  s.bbox = cv::boundingRect(s.mask);
+  const cv::Moments m = cv::moments(s.mask(s.bbox), true);
   s.area = m.m00;
-  const double min_area = options.min_area_fraction * static_cast<double>(raw.total());
+  const double min_area = options.min_area_fraction * static_cast<double>(cleaned.total());
   if (s.area < min_area) {
     result.failure = StepFailure{
         "segmentation", "empty booth: no subject (largest region " +
@@ -155,13 +164,12 @@ SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& 
     result.silhouette = std::move(s);
     return result;
   }
-  s.bbox = cv::boundingRect(s.mask);
-  s.centroid = {m.m10 / m.m00, m.m01 / m.m00};
+  s.centroid = {s.bbox.x + m.m10 / m.m00, s.bbox.y + m.m01 / m.m00};
   const int margin = options.border_margin_px;
   std::string edge;
   if (s.bbox.x <= margin) {
     edge = "left";
-  } else if (s.bbox.x + s.bbox.width >= raw.cols - margin) {
+  } else if (s.bbox.x + s.bbox.width >= cleaned.cols - margin) {
     edge = "right";
   } else if (s.bbox.y <= margin) {
     edge = "top";

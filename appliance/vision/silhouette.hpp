@@ -34,16 +34,19 @@ struct StepFailure {
   std::string reason;
 };
 
-// Cleans `raw` (CV_8U, nonzero = subject) into a silhouette. Fails with "empty booth" when
-// no component is large enough and "cut off" when the subject touches the frame.
+// The silhouette of a mask already cleaned by cleanMask() (and refined): its box, area,
+// centroid and cut line. Fails with "empty booth" when the subject is too small and "cut off"
+// when it touches the frame. The mask is shared, not copied.
 struct SilhouetteResult {
   std::optional<Silhouette> silhouette;
   std::optional<StepFailure> failure;
 };
-SilhouetteResult extractSilhouette(const cv::Mat& raw, const SilhouetteOptions& options);
+SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options);
 
 // Morphological clean-up, largest component and hole filling only (no checks).
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
+// The same looking only inside `region` (e.g. findSubjectRegion's); 0 outside it.
+cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region);
 
 // The row where the gap between the legs closes (the crotch), scanning up from the lowest
 // rows of the silhouette; nullopt when the legs show no gap.

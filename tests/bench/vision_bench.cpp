@@ -77,6 +77,19 @@ void BM_Segmentation(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
 }
 
+// Segmentation as the pipeline runs it: the coarse pass, then full resolution in its region.
+void BM_SegmentationInRegion(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions o;
+  o.prefilter_px = static_cast<int>(state.range(1));
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, o);
+  cv::Mat mask;
+  for (auto _ : state) {
+    segment(model, f.tpose, o, mask, findSubjectRegion(model, f.tpose, o));
+    benchmark::DoNotOptimize(mask.data);
+  }
+}
+
 void BM_Mog2(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
   auto mog = cv::createBackgroundSubtractorMOG2(500, 16.0, false);
@@ -93,8 +106,9 @@ void BM_Silhouette(benchmark::State& state) {
   const SegmentationOptions so;
   const Segmented seg = segmented(f, f.tpose, so);
   SilhouetteOptions o;
+  const cv::Rect region = findSubjectRegion(seg.model, f.tpose, so);
   for (auto _ : state) {
-    cv::Mat cleaned = cleanMask(seg.raw, o);
+    cv::Mat cleaned = cleanMask(seg.raw, o, region);
     refineBoundary(seg.model, f.tpose, so, cleaned);
     benchmark::DoNotOptimize(extractSilhouette(cleaned, o));
   }
@@ -133,8 +147,9 @@ void BM_FrontViewPipeline(benchmark::State& state) {
   body.right = body.left;
   cv::Mat raw;
   for (auto _ : state) {
-    segment(model, f.tpose, so, raw);
-    cv::Mat cleaned = cleanMask(raw, sil);
+    const cv::Rect region = findSubjectRegion(model, f.tpose, so);
+    segment(model, f.tpose, so, raw, region);
+    cv::Mat cleaned = cleanMask(raw, sil, region);
     refineBoundary(model, f.tpose, so, cleaned);
     const SilhouetteResult s = extractSilhouette(cleaned, sil);
     ViewAnalysis a = analyseTPose(*s.silhouette, jo);
@@ -149,6 +164,11 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_MemcpyFloor)->Apply(sizes);
 BENCHMARK(BM_Segmentation)
+    ->Args({1280, 3})
+    ->Args({1920, 3})
+    ->Args({1920, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentationInRegion)
     ->Args({1280, 3})
     ->Args({1920, 3})
     ->Args({1920, 1})

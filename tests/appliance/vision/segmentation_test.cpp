@@ -152,12 +152,47 @@ TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
       const bool expected =
           d.cd_booth > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
       subjects += expected;
-      if (!near && expected != (mask.at<uint8_t>(y, x) != 0)) ++disagreements;
+      if (!near && expected != (mask.at<uint8_t>(y, x) != 0))
+        ++disagreements;
     }
   }
   EXPECT_EQ(disagreements, 0);
   EXPECT_GT(subjects, 64 * 256 / 4);
   EXPECT_LT(subjects, 64 * 256 * 3 / 4);
+}
+
+}  // namespace
+}  // namespace bodybooth::vision
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace bodybooth::vision {
+namespace {
+
+TEST(SegmentationTest, SubjectRegionHoldsTheWholeSubjectAndNothingWhenEmpty) {
+  const std::string dir = std::string(BODYBOOTH_SAMPLE_DIR) + "/";
+  const cv::Mat plate = cv::imread(dir + "images/background_front.jpg");
+  if (plate.empty())
+    GTEST_SKIP() << "sample booth not found at " << dir;
+  SegmentationOptions o;
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  for (const char* view : {"tpose_front", "joint_front", "armsside_front"}) {
+    const cv::Mat frame = cv::imread(dir + "images/" + view + ".jpg");
+    const cv::Mat truth = cv::imread(dir + "masks/" + view + ".png", cv::IMREAD_GRAYSCALE);
+    const cv::Rect region = findSubjectRegion(model, frame, o);
+    const cv::Rect subject = cv::boundingRect(truth);
+    EXPECT_EQ(region & subject, subject) << view;
+    // The region is the subject's box and its margin, not the frame.
+    EXPECT_LT(region.area(), 2 * subject.area()) << view;
+    // Segmenting only there loses nothing of the subject.
+    cv::Mat whole, inside;
+    segment(model, frame, o, whole);
+    segment(model, frame, o, inside, region);
+    EXPECT_EQ(cv::countNonZero(whole(region) != inside(region)), 0) << view;
+    EXPECT_EQ(cv::countNonZero(inside) - cv::countNonZero(inside(region)), 0) << view;
+  }
+  EXPECT_TRUE(findSubjectRegion(model, plate, o).empty());
 }
 
 }  // namespace

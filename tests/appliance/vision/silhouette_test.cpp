@@ -20,7 +20,7 @@ cv::Mat figure() {
 
 TEST(SilhouetteTest, CleansFillsAndFindsTheLegGap) {
   SilhouetteOptions o;
-  const SilhouetteResult r = extractSilhouette(figure(), o);
+  const SilhouetteResult r = extractSilhouette(cleanMask(figure(), o), o);
   ASSERT_FALSE(r.failure) << r.failure->reason;
   ASSERT_TRUE(r.silhouette);
   EXPECT_EQ(r.silhouette->mask.at<uint8_t>(10, 10), 0);
@@ -33,19 +33,19 @@ TEST(SilhouetteTest, CleansFillsAndFindsTheLegGap) {
 TEST(SilhouetteTest, FixedCutLineWins) {
   SilhouetteOptions o;
   o.fixed_cut_row = 150;
-  const SilhouetteResult r = extractSilhouette(figure(), o);
+  const SilhouetteResult r = extractSilhouette(cleanMask(figure(), o), o);
   EXPECT_EQ(*r.silhouette->cut_row, 150);
   EXPECT_TRUE(r.silhouette->cut_fixed);
 }
 
 TEST(SilhouetteTest, EmptyBoothAndCutOffSubject) {
   SilhouetteOptions o;
-  const SilhouetteResult empty = extractSilhouette(cv::Mat::zeros(240, 200, CV_8UC1), o);
+  const SilhouetteResult empty = extractSilhouette(cleanMask(cv::Mat::zeros(240, 200, CV_8UC1), o), o);
   ASSERT_TRUE(empty.failure);
   EXPECT_NE(empty.failure->reason.find("empty booth"), std::string::npos);
   cv::Mat m = figure();
   cv::rectangle(m, cv::Rect(0, 60, 90, 10), 255, cv::FILLED);  // an arm out of the frame
-  const SilhouetteResult cut = extractSilhouette(m, o);
+  const SilhouetteResult cut = extractSilhouette(cleanMask(m, o), o);
   ASSERT_TRUE(cut.failure);
   EXPECT_NE(cut.failure->reason.find("cut off by the frame at the left edge"), std::string::npos);
 }
