@@ -1,4 +1,4 @@
 add_executable(bodybooth-appliance main.cpp)
-target_link_libraries(bodybooth-appliance PRIVATE bodybooth_pipeline CLI11::CLI11 bodybooth_warnings)
+target_link_libraries(bodybooth-appliance PRIVATE bodybooth_pipeline bodybooth_sys CLI11::CLI11 bodybooth_warnings)
 target_compile_definitions(bodybooth-appliance PRIVATE BODYBOOTH_VERSION="${PROJECT_VERSION}")
 install(TARGETS bodybooth-appliance RUNTIME DESTINATION bin)

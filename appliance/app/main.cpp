@@ -7,6 +7,7 @@
 
 #include "appliance/pipeline/process_capture.hpp"
 #include "common/log/log.hpp"
+#include "common/sys/memory.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -54,6 +55,7 @@ int runProcess(const fs::path& capture, const fs::path& out, bool keep_colour) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sys::retainFreedMemory();
   CLI::App app{"bodybooth appliance: capture, segment and locate joints on the booth computer"};
   app.set_version_flag("--version", std::string("bodybooth-appliance ") + BODYBOOTH_VERSION);
   app.require_subcommand(1);

@@ -173,7 +173,7 @@ BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
   const int step = std::max(options.coarse_step_px, 1);
   cv::resize(model.raw_, model.coarse_,
              {std::max(1, model.raw_.cols / step), std::max(1, model.raw_.rows / step)}, 0, 0,
-             cv::INTER_AREA);
+             cv::INTER_LINEAR);
   model.booth_ = medianColour(model.raw_);
   return model;
 }
@@ -318,9 +318,10 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
   if (model.statistical() || step <= 1) {
     return whole;
   }
-  // Area averaging is the coarse pass's noise filter; the plate's coarse copy is made once.
+  // Bilinear sampling averages 2×2 pixels, which tames the noise; the plate's coarse copy is
+  // made once, the same way.
   cv::Mat coarse;
-  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
+  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_LINEAR);
   cv::Mat coarse_mask(coarse.size(), CV_8UC1);
   const float t2 = options.chroma_threshold * options.chroma_threshold;
   for (int y = 0; y < coarse.rows; ++y) {
@@ -341,7 +342,10 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
       best = i;
     }
   }
-  if (best == 0) {
+  // Sensor noise leaves specks; a subject is far larger than any of them.
+  constexpr double kMinSubjectFraction = 0.002;
+  if (best == 0 ||
+      stats.at<int>(best, cv::CC_STAT_AREA) < kMinSubjectFraction * coarse_mask.total()) {
     return {};
   }
   const double sx = static_cast<double>(frame_bgr.cols) / coarse.cols;

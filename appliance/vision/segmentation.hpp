@@ -32,7 +32,7 @@ struct SegmentationOptions {
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
   float coverage = 0.5f;      // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
   int refine_radius_px = 2;   // boundary band half-width for the coverage refinement (px)
-  int coarse_step_px = 4;     // findSubjectRegion: the coarse pass averages step×step px blocks
+  int coarse_step_px = 4;     // findSubjectRegion: the coarse pass samples every step-th px
   int region_margin_px = 24;  // findSubjectRegion: margin around the coarse subject (px)
   // Throws std::invalid_argument naming the first bad field.
   void check() const;
@@ -52,7 +52,7 @@ class BackgroundModel {
   const cv::Mat& raw() const { return raw_; }              // mean colour, 8-bit BGR, unfiltered
   const cv::Mat& filtered() const { return filtered_; }    // the same, pre-filtered
   const cv::Vec3f& boothColour() const { return booth_; }  // unit vector, BGR
-  // Plate model only (else empty): raw() averaged in coarse_step_px blocks.
+  // Plate model only (else empty): raw() resampled bilinearly at 1 / coarse_step_px.
   const cv::Mat& coarse() const { return coarse_; }
   // Statistical model only (else empty): per pixel μ_c (3), 1/σ_c (3), 1/b_i and a pad,
   // interleaved as CV_32FC(8).
@@ -84,7 +84,7 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
              const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region);
 
 // Where the subject is, so that the full-resolution work stays there: a pass over the frame
-// averaged in coarse_step_px blocks, the largest region it finds (after a closing), scaled
+// resampled at 1 / coarse_step_px, the largest region it finds (after a closing), scaled
 // back and widened by region_margin_px. Empty when nothing differs from the plate; the whole
 // frame for a statistical model.
 cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,

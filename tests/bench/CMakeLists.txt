@@ -1,5 +1,5 @@
 add_executable(vision_bench vision_bench.cpp)
-target_link_libraries(vision_bench PRIVATE bodybooth_pipeline benchmark::benchmark opencv_video
+target_link_libraries(vision_bench PRIVATE bodybooth_pipeline bodybooth_sys benchmark::benchmark opencv_video
                                            bodybooth_warnings)
 target_compile_definitions(vision_bench PRIVATE
   BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")

@@ -14,6 +14,7 @@
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "appliance/vision/skeleton.hpp"
+#include "common/sys/memory.hpp"
 
 namespace {
 using namespace bodybooth::vision;
@@ -181,4 +182,12 @@ BENCHMARK(BM_FrontViewPipeline)->Apply(sizes);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// As in the programs: freed frames stay in the process (see common/sys/memory.hpp).
+int main(int argc, char** argv) {
+  bodybooth::sys::retainFreedMemory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,1 @@
+bodybooth_library(bodybooth_sys SOURCES memory.cpp)
