@@ -76,9 +76,15 @@ struct Contour {
   int orientation = 0;  // +1 counter-clockwise on the screen
 };
 
-Contour boundary(const cv::Mat& mask) {
+// The boundary of the region inside `box` (which holds all of it); the contour is traced in
+// the box only, so the cost follows the subject's size, not the frame's.
+Contour boundary(const cv::Mat& mask, const cv::Rect& box) {
+  const cv::Rect padded = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                          cv::Rect(0, 0, mask.cols, mask.rows);
+  ChainCode chain = boundaryChain(mask(padded));
+  chain.start += padded.tl();
   Contour c;
-  c.pixels = decodeChain(boundaryChain(mask));
+  c.pixels = decodeChain(chain);
   c.points = toDouble(c.pixels);
   c.orientation = signedAreaOnScreen(c.points) >= 0.0 ? +1 : -1;
   return c;
@@ -309,9 +315,9 @@ std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::P
 }
 
 // The boundary above the cut line and its corners, recorded in `out` for the overlay.
-Contour boundaryWithCorners(const cv::Mat& mask, double h, const JointOptions& o,
-                            ViewAnalysis& out) {
-  Contour contour = boundary(mask);
+Contour boundaryWithCorners(const cv::Mat& mask, const cv::Rect& box, double h,
+                            const JointOptions& o, ViewAnalysis& out) {
+  Contour contour = boundary(mask, box);
   out.contour = contour.pixels;
   out.corners = detectCorners(contour.points, true,
                               scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
@@ -397,7 +403,7 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const JointOptions& o) {
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
-  const Contour contour = boundaryWithCorners(mask, h, o, out);
+  const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
     return out;
@@ -471,7 +477,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
-  const Contour contour = boundaryWithCorners(mask, h, o, out);
+  const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   // The subject stands on the same spot as in the front view a few seconds earlier, and the
   // front view's armpits are the clearer ones (arms horizontal): its shoulders serve here.
@@ -625,7 +631,7 @@ ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& o
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat& mask = silhouette.mask;
-  const Contour contour = boundary(mask);
+  const Contour contour = boundary(mask, silhouette.bbox);
   out.contour = contour.pixels;
   // Start the neck search below the head: the lowest row of the search band, on the column
   // of the body's top.

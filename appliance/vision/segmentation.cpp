@@ -375,7 +375,16 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
   cv::dilate(mask, outer, kernel, cv::Point(-1, -1), 1);
   const int h = mask.rows;
   const int w = mask.cols;
+  // Offsets to look for the nearest interior pixel at, nearest first (raster order on ties).
   const int search = r + 1;
+  std::vector<cv::Point> offsets;
+  for (int dy = -search; dy <= search; ++dy) {
+    for (int dx = -search; dx <= search; ++dx)
+      offsets.emplace_back(dx, dy);
+  }
+  std::stable_sort(offsets.begin(), offsets.end(),
+                   [](const cv::Point& a, const cv::Point& b) { return a.dot(a) < b.dot(b); });
+  const cv::Rect bounds(0, 0, w, h);
   cv::Mat refined = mask.clone();
   for (int y = 0; y < h; ++y) {
     const uint8_t* out_row = outer.ptr<uint8_t>(y);
@@ -384,22 +393,12 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
       if (!out_row[x] || in_row[x])
         continue;
       // Nearest interior pixel: the subject colour S of the linear mix.
-      int best = 1 << 30;
       cv::Point s(-1, -1);
-      for (int dy = -search; dy <= search; ++dy) {
-        const int yy = y + dy;
-        if (yy < 0 || yy >= h)
-          continue;
-        const uint8_t* irow = inner.ptr<uint8_t>(yy);
-        for (int dx = -search; dx <= search; ++dx) {
-          const int xx = x + dx;
-          if (xx < 0 || xx >= w || !irow[xx])
-            continue;
-          const int d = dx * dx + dy * dy;
-          if (d < best) {
-            best = d;
-            s = {xx, yy};
-          }
+      for (const cv::Point& d : offsets) {
+        const cv::Point q(x + d.x, y + d.y);
+        if (bounds.contains(q) && inner.at<uint8_t>(q)) {
+          s = q;
+          break;
         }
       }
       if (s.x < 0)

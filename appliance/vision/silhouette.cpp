@@ -72,30 +72,22 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
         m, m, cv::MORPH_CLOSE,
         cv::getStructuringElement(cv::MORPH_RECT, {options.close_px, options.close_px}));
   }
-  cv::Mat labels;
-  cv::Mat stats;
-  cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
-  int best = 0;
-  for (int i = 1; i < n; ++i) {
-    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
-      best = i;
+  // The largest region is the one with the largest outer boundary; filling that boundary
+  // also fills the region's holes.
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, roi.tl());
+  int best = -1;
+  double best_area = -1.0;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double area = cv::contourArea(contours[i]);
+    if (area > best_area) {
+      best_area = area;
+      best = static_cast<int>(i);
     }
   }
-  if (best == 0) {
-    return out;
+  if (best >= 0) {
+    cv::drawContours(out, contours, best, 255, cv::FILLED, cv::LINE_8);
   }
-  out(roi).setTo(255, labels == best);
-  // Fill holes: background not 4-connected to the border of the component's box.
-  const cv::Rect box(
-      roi.x + stats.at<int>(best, cv::CC_STAT_LEFT), roi.y + stats.at<int>(best, cv::CC_STAT_TOP),
-      stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
-  cv::Mat padded;
-  cv::copyMakeBorder(out(box), padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
-  cv::Mat outside = padded.clone();
-  cv::floodFill(outside, cv::Point(0, 0), 128, nullptr, 0, 0, 4);
-  cv::Mat holes = outside == 0;
-  out(box).setTo(255, holes(cv::Rect(1, 1, box.width, box.height)));
   return out;
 }
 

@@ -40,7 +40,8 @@ TEST(SilhouetteTest, FixedCutLineWins) {
 
 TEST(SilhouetteTest, EmptyBoothAndCutOffSubject) {
   SilhouetteOptions o;
-  const SilhouetteResult empty = extractSilhouette(cleanMask(cv::Mat::zeros(240, 200, CV_8UC1), o), o);
+  const SilhouetteResult empty =
+      extractSilhouette(cleanMask(cv::Mat::zeros(240, 200, CV_8UC1), o), o);
   ASSERT_TRUE(empty.failure);
   EXPECT_NE(empty.failure->reason.find("empty booth"), std::string::npos);
   cv::Mat m = figure();
@@ -54,6 +55,56 @@ TEST(SilhouetteTest, LegsTogetherHaveNoGap) {
   cv::Mat m = cv::Mat::zeros(240, 200, CV_8UC1);
   cv::rectangle(m, cv::Rect(80, 40, 40, 180), 255, cv::FILLED);
   EXPECT_FALSE(findLegGapTop(m, cv::Rect(80, 40, 40, 180)).has_value());
+}
+
+}  // namespace
+}  // namespace bodybooth::vision
+
+#include <random>
+
+namespace bodybooth::vision {
+namespace {
+
+// Independent reference: the largest 8-connected component by pixel count, then every
+// background pixel not 4-connected to the image border filled.
+cv::Mat referenceClean(const cv::Mat& m) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+  int best = 0;
+  for (int i = 1; i < n; ++i) {
+    if (!best || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA))
+      best = i;
+  }
+  cv::Mat out = cv::Mat::zeros(m.size(), CV_8UC1);
+  if (!best)
+    return out;
+  out.setTo(255, labels == best);
+  cv::Mat padded;
+  cv::copyMakeBorder(out, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(padded, cv::Point(0, 0), 128, nullptr, 0, 0, 4);
+  out.setTo(255, padded(cv::Rect(1, 1, m.cols, m.rows)) == 0);
+  return out;
+}
+
+TEST(SilhouetteTest, CleanMaskMatchesComponentsAndFloodFillReference) {
+  std::mt19937 rng(5);
+  SilhouetteOptions o;
+  o.open_px = 1;
+  o.close_px = 1;
+  for (int trial = 0; trial < 30; ++trial) {
+    cv::Mat m = cv::Mat::zeros(80, 100, CV_8UC1);
+    // A big blob with holes, and smaller blobs around it.
+    cv::ellipse(m, {50, 40}, {30, 25}, rng() % 180, 0, 360, 255, cv::FILLED);
+    for (int k = 0; k < 4; ++k) {
+      cv::circle(m, {static_cast<int>(30 + rng() % 40), static_cast<int>(25 + rng() % 30)},
+                 1 + rng() % 4, 0, cv::FILLED);
+      cv::circle(m, {static_cast<int>(rng() % 100), static_cast<int>(rng() % 80)}, 1 + rng() % 5,
+                 255, cv::FILLED);
+    }
+    const cv::Mat ours = cleanMask(m, o);
+    const cv::Mat reference = referenceClean(m);
+    ASSERT_EQ(cv::countNonZero(ours != reference), 0) << "trial " << trial;
+  }
 }
 
 }  // namespace
