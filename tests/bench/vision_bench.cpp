@@ -186,7 +186,8 @@ BENCHMARK(BM_FrontViewPipeline)->Apply(sizes);
 int main(int argc, char** argv) {
   bodybooth::sys::retainFreedMemory();
   benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  if (benchmark::ReportUnrecognizedArguments(argc, argv))
+    return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
