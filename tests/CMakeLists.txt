@@ -11,6 +11,15 @@ function(bodybooth_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The synthetic booth the end-to-end tests render themselves.
+add_library(bodybooth_synth STATIC support/synthetic_booth.cpp)
+target_include_directories(bodybooth_synth PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(bodybooth_synth PUBLIC Eigen3::Eigen bodybooth::opencv
+                                      PRIVATE bodybooth_warnings)
+# Ray casting a few million rays per scan: optimised even in Debug builds.
+target_compile_options(bodybooth_synth PRIVATE -O2)
+target_compile_definitions(bodybooth_synth PRIVATE EIGEN_NO_DEBUG)
+
 bodybooth_test(common_geometry_test SOURCES common/geometry_test.cpp DEPS bodybooth_geometry)
 bodybooth_test(common_scan_test SOURCES common/manifest_test.cpp common/scan_dir_test.cpp
                DEPS bodybooth_scan)
@@ -18,11 +27,12 @@ bodybooth_test(common_log_test SOURCES common/log_test.cpp DEPS bodybooth_log)
 bodybooth_test(appliance_vision_test
   SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
           appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp
-          appliance/vision/skeleton_test.cpp
+          appliance/vision/skeleton_test.cpp appliance/vision/joints_test.cpp
   DEPS bodybooth_vision)
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
-  DEPS bodybooth_pipeline)
+          appliance/pipeline/synthetic_booth_test.cpp
+  DEPS bodybooth_pipeline bodybooth_synth)
 
 # The command-line contract, run as a user would.
 add_test(NAME cli.appliance_process_sample

@@ -278,26 +278,6 @@ std::optional<cv::Point2d> alongPolyline(const std::vector<cv::Point2d>& line, s
   return std::nullopt;
 }
 
-// Wrist refinement (§5.5): the narrowest vertical slice near the initial wrist; the
-// outermost one on ties.
-cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, double window) {
-  const int w = std::max(1, static_cast<int>(std::lround(window)));
-  cv::Point2d best = wrist;
-  int best_height = 1 << 30;
-  for (int k = -w; k <= w; ++k) {
-    const int x = static_cast<int>(std::lround(wrist.x)) + dir * k;
-    const auto run = verticalRun(mask, x, static_cast<int>(std::lround(wrist.y)));
-    if (!run)
-      continue;
-    const int height = run->second - run->first + 1;
-    if (height <= best_height) {
-      best_height = height;
-      best = {static_cast<double>(x), 0.5 * (run->first + run->second)};
-    }
-  }
-  return best;
-}
-
 // A line fitted to chain points [first, last] as two points on it; nullopt if too few.
 std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::Point>& chain,
                                                          int first, int last) {
@@ -353,6 +333,41 @@ void JointOptions::check() const {
       throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");
     }
   }
+}
+
+cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, double window) {
+  // Slice heights over the window and one column beyond each end.
+  const int w = std::max(1, static_cast<int>(std::lround(window)));
+  const int x0 = static_cast<int>(std::lround(wrist.x));
+  const int y0 = static_cast<int>(std::lround(wrist.y));
+  std::vector<int> heights;
+  std::vector<double> middles;
+  for (int k = -w - 1; k <= w + 1; ++k) {
+    const auto run = verticalRun(mask, x0 + dir * k, y0);
+    heights.push_back(run ? run->second - run->first + 1 : -1);
+    middles.push_back(run ? 0.5 * (run->first + run->second) : 0.0);
+  }
+  // A waist: a run of equal slices with thicker slices on both sides. A hand seen edge-on
+  // is thinner than the wrist all the way out, so it is no waist.
+  cv::Point2d best = wrist;
+  int best_height = 1 << 30;
+  const int n = static_cast<int>(heights.size());
+  for (int i = 1; i + 1 < n; ++i) {
+    const int h = heights[static_cast<size_t>(i)];
+    if (h < 0 || heights[static_cast<size_t>(i - 1)] <= h)
+      continue;
+    int j = i;
+    while (j + 1 < n && heights[static_cast<size_t>(j + 1)] == h)
+      ++j;
+    if (j + 1 >= n || heights[static_cast<size_t>(j + 1)] <= h)
+      continue;
+    if (h <= best_height) {
+      best_height = h;
+      const int mid = (i + j) / 2;
+      best = {static_cast<double>(x0 + dir * (mid - w - 1)), middles[static_cast<size_t>(mid)]};
+    }
+  }
+  return best;
 }
 
 std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow, cv::Point2d wrist,
@@ -460,7 +475,9 @@ void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
       return;
     }
     const cv::Point2d refined =
-        narrowestSlice(mask, *wrist, side.dir, o.wrist_window * lengths->lower_px);
+        o.wrist_narrowest_slice
+            ? narrowestSlice(mask, *wrist, side.dir, o.wrist_window * lengths->lower_px)
+            : *wrist;
     out.joints[key(side, "wrist")] = refined;
     const auto tip = findFingertip(mask, *elbow, refined, 2.0 * lengths->lower_px);
     if (!tip) {

@@ -39,8 +39,12 @@ struct JointOptions {
   double head_height = 0.13;  // the head's widest row is within this of the top (fraction of H)
   double neck_search = 0.2;   // side view: the neck lies within this below the top (fraction of H)
   ElbowRefinement elbow_refinement = ElbowRefinement::kAxisIntersection;
-  double arm_axis_from = 0.08;     // the arm axis is fitted from this far outside the armpit…
-  double arm_axis_to = 0.2;        // …to this far (fractions of H; beyond a T-shirt sleeve)
+  double arm_axis_from = 0.08;  // the arm axis is fitted from this far outside the armpit…
+  double arm_axis_to = 0.2;     // …to this far (fractions of H; beyond a T-shirt sleeve)
+  // §5.5's wrist refinement: move the wrist to the narrowest slice (a waist of the limb) near
+  // the length-based estimate. Off by default: on the synthetic booth it moved wrists by up
+  // to 6 px towards hands seen edge-on (palms down), and the lengths alone were within 2 px.
+  bool wrist_narrowest_slice = false;
   double wrist_window = 0.08;      // narrowest-slice search around the wrist (fraction of L_low)
   double max_arm_tilt_deg = 25.0;  // T-pose check: upper arm within this of horizontal
   double min_skeleton_px = 2.0;    // skeleton pixels lie at least this deep inside (px)
@@ -84,6 +88,11 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
                               const JointOptions& options, BodyParameters& body);
 // Side view: head top and the neck (narrowest slice below the head).
 ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& options);
+
+// Wrist refinement (§5.5): the narrowest vertical slice near `wrist` (within ±window px,
+// `dir` pointing from the body outwards) that is a waist — thicker on both sides; `wrist`
+// itself when there is none. The outermost waist wins on ties.
+cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, double window);
 
 // Fingertip by hand segmentation (§7.2.1): the silhouette pixel beyond the line through the
 // wrist orthogonal to elbow→wrist, visible from the wrist inside the silhouette, farthest

@@ -55,6 +55,12 @@ cv::Vec3f medianColour(const cv::Mat& bgr) {
   return norm > 0.f ? c / norm : cv::Vec3f(1.f, 0.f, 0.f);
 }
 
+// The booth-shadow discount needs a direction towards the booth colour that is not the
+// expected colour itself: on the curtain (E ∥ booth colour) that direction is noise, and
+// discounting along it would hide a dark subject. Below 15° between E and the booth colour
+// there is no discount.
+constexpr float kMinBoothSin2 = 0.067f;  // sin²(15°)
+
 // The classification of one pixel from (possibly σ-scaled) colours. Returns the squared
 // chromaticity distortion after the booth discount through cd2 and α through alpha.
 struct Classified {
@@ -77,7 +83,8 @@ inline Classified classify(float f0, float f1, float f2, float e0, float e1, flo
   const float eb = e0 * b0 + e1 * b1 + e2 * b2;
   const float ru = (f0 * b0 + f1 * b1 + f2 * b2) - alpha * eb;
   const float uu = std::max(1.f - eb * eb * inv, 1e-6f);
-  const float discount = shadow * static_cast<float>(ru > 0.f) * static_cast<float>(alpha < 1.f);
+  const float discount = shadow * static_cast<float>(ru > 0.f) * static_cast<float>(alpha < 1.f) *
+                         static_cast<float>(uu >= kMinBoothSin2);
   const float cd2_booth = std::max(cd2 - discount * ru * ru / uu, 0.f);
   return {alpha, cd2, cd2_booth};
 }
@@ -107,8 +114,9 @@ BODYBOOTH_SIMD_CLONES void classifyRowPlate(const uint8_t* __restrict f,
     const float cd2_ee = std::max(ff * ee - fe * fe, 0.f);   // CD² · E·E
     const float ru_ee = fb * ee - fe * eb;                   // (r·u) · E·E
     const float uu_ee = std::max(ee - eb * eb, 1e-6f * ee);  // |u|² · E·E
-    const float discount =
-        shadow * static_cast<float>(ru_ee > 0.f) * static_cast<float>(fe < ee);  // α < 1
+    const float discount = shadow * static_cast<float>(ru_ee > 0.f) *
+                           static_cast<float>(fe < ee) *  // α < 1
+                           static_cast<float>(uu_ee >= kMinBoothSin2 * ee);
     const bool chroma = (cd2_ee - t2 * ee) * uu_ee > discount * ru_ee * ru_ee;
     const bool subject = chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee);
     out[i] = static_cast<uint8_t>(-static_cast<int>(subject));

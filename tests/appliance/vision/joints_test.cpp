@@ -1,0 +1,56 @@
+#include "appliance/vision/joints.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+namespace bodybooth::vision {
+namespace {
+
+// A horizontal arm pointing right: a forearm 20 px thick narrowing to a 12 px wrist at
+// x = 150, then a hand 30 px tall.
+cv::Mat armWithWaist(int hand_height) {
+  cv::Mat m = cv::Mat::zeros(120, 240, CV_8UC1);
+  for (int x = 40; x < 200; ++x) {
+    int half = 10;
+    if (x >= 135 && x <= 165)
+      half = 6 + std::abs(x - 150) * 4 / 15;  // the waist
+    if (x > 165)
+      half = hand_height / 2;
+    cv::line(m, {x, 60 - half}, {x, 60 + half}, 255);
+  }
+  return m;
+}
+
+TEST(JointsTest, NarrowestSliceFindsTheWaist) {
+  const cv::Mat m = armWithWaist(30);
+  const cv::Point2d w = narrowestSlice(m, {144.0, 60.0}, +1, 12.0);
+  EXPECT_NEAR(w.x, 150.0, 1.0);
+  EXPECT_NEAR(w.y, 60.0, 0.5);
+}
+
+TEST(JointsTest, NarrowestSliceKeepsTheEstimateWithoutAWaist) {
+  // A hand seen edge-on is thinner than the wrist: no waist, so no move into the hand.
+  cv::Mat m = cv::Mat::zeros(120, 240, CV_8UC1);
+  cv::rectangle(m, cv::Rect(40, 50, 110, 21), 255, cv::FILLED);  // forearm, 21 px
+  cv::rectangle(m, cv::Rect(150, 55, 50, 11), 255, cv::FILLED);  // edge-on hand, 11 px
+  const cv::Point2d w = narrowestSlice(m, {147.0, 60.0}, +1, 10.0);
+  EXPECT_EQ(w, cv::Point2d(147.0, 60.0));
+}
+
+TEST(JointsTest, FingertipIsTheFarthestVisibleHandPixel) {
+  cv::Mat m = cv::Mat::zeros(120, 240, CV_8UC1);
+  cv::rectangle(m, cv::Rect(40, 50, 120, 20), 255, cv::FILLED);  // forearm
+  cv::rectangle(m, cv::Rect(160, 52, 40, 16), 255, cv::FILLED);  // hand, tip at x = 199
+  // A blob above the hand, attached only behind the wrist: not visible from the wrist.
+  cv::rectangle(m, cv::Rect(100, 10, 110, 8), 255, cv::FILLED);
+  cv::rectangle(m, cv::Rect(100, 10, 8, 45), 255, cv::FILLED);
+  const auto tip = findFingertip(m, {100.0, 60.0}, {160.0, 60.0}, 80.0);
+  ASSERT_TRUE(tip.has_value());
+  EXPECT_EQ(tip->x, 199.0);
+  EXPECT_GE(tip->y, 52.0);
+  EXPECT_LE(tip->y, 67.0);
+}
+
+}  // namespace
+}  // namespace bodybooth::vision

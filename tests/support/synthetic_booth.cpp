@@ -1,0 +1,387 @@
+#include "tests/support/synthetic_booth.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <random>
+
+namespace bodybooth::synth {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// One primitive of the body, with its colour.
+struct Primitive {
+  enum class Kind { Capsule, Ellipsoid, EllipticCylinder } kind;
+  Vec3 a;      // capsule: one end; ellipsoid/cylinder: centre (cylinder: z ignored)
+  Vec3 b;      // capsule: other end; cylinder: (z0, z1, unused)
+  Vec3 radii;  // capsule: radii.x(); ellipsoid: per axis; cylinder: x, y
+  cv::Vec3b colour;
+  cv::Vec3b top_colour;  // ellipsoid: colour of the upper third (hair)
+};
+
+// Nearest hit distance along the ray, if any.
+std::optional<double> hit(const Primitive& p, const Vec3& o, const Vec3& d) {
+  switch (p.kind) {
+    case Primitive::Kind::Capsule: {
+      // Closest approach between the ray and the segment, clamped to both.
+      const Vec3 ab = p.b - p.a;
+      const Vec3 ao = o - p.a;
+      const double aa = ab.dot(ab), bb = d.dot(d), ad = ab.dot(d);
+      const double den = aa * bb - ad * ad;
+      double s = den > 1e-12 ? (ab.dot(ao) * bb - ad * d.dot(ao)) / den : 0.0;
+      s = std::clamp(s, 0.0, 1.0);
+      double t = std::max(0.0, (p.a + s * ab - o).dot(d) / bb);
+      s = std::clamp((o + t * d - p.a).dot(ab) / aa, 0.0, 1.0);
+      t = std::max(0.0, (p.a + s * ab - o).dot(d) / bb);
+      const double dist = (o + t * d - (p.a + s * ab)).norm();
+      if (dist > p.radii.x())
+        return std::nullopt;
+      return t;
+    }
+    case Primitive::Kind::Ellipsoid: {
+      const Vec3 oo = (o - p.a).cwiseQuotient(p.radii);
+      const Vec3 dd = d.cwiseQuotient(p.radii);
+      const double qa = dd.dot(dd), qb = 2 * oo.dot(dd), qc = oo.dot(oo) - 1;
+      const double disc = qb * qb - 4 * qa * qc;
+      if (disc < 0)
+        return std::nullopt;
+      const double t = (-qb - std::sqrt(disc)) / (2 * qa);
+      if (t < 0)
+        return std::nullopt;
+      return t;
+    }
+    case Primitive::Kind::EllipticCylinder: {
+      const double ox = (o.x() - p.a.x()) / p.radii.x(), oy = (o.y() - p.a.y()) / p.radii.y();
+      const double dx = d.x() / p.radii.x(), dy = d.y() / p.radii.y();
+      const double qa = dx * dx + dy * dy, qb = 2 * (ox * dx + oy * dy), qc = ox * ox + oy * oy - 1;
+      const double disc = qb * qb - 4 * qa * qc;
+      if (qa < 1e-12 || disc < 0)
+        return std::nullopt;
+      double t0 = (-qb - std::sqrt(disc)) / (2 * qa);
+      double t1 = (-qb + std::sqrt(disc)) / (2 * qa);
+      const double z0 = p.b.x(), z1 = p.b.y();
+      if (std::abs(d.z()) > 1e-12) {
+        double s0 = (z0 - o.z()) / d.z(), s1 = (z1 - o.z()) / d.z();
+        if (s0 > s1)
+          std::swap(s0, s1);
+        t0 = std::max(t0, s0);
+        t1 = std::min(t1, s1);
+      } else if (o.z() < z0 || o.z() > z1) {
+        return std::nullopt;
+      }
+      if (t0 > t1 || t1 < 0)
+        return std::nullopt;
+      return std::max(t0, 0.0);
+    }
+  }
+  return std::nullopt;
+}
+
+Vec3 armDirection(int side, double elevation_deg) {
+  return {side * std::cos(elevation_deg * kDeg), 0.0, std::sin(elevation_deg * kDeg)};
+}
+
+struct Skeleton {
+  std::map<std::string, Vec3> joints;
+  std::vector<Primitive> primitives;
+};
+
+Skeleton build(const BodyShape& b, Pose pose) {
+  Skeleton sk;
+  const double k = b.stature / 1.72;
+  const Vec3 head_radii(0.075 * k, 0.095 * k, 0.115 * k);
+  const Vec3 head_centre(0, 0, b.stature - head_radii.z());
+  const double neck_radius = 0.055 * k;
+  // The chin: where the head's outline is as narrow as the neck; the skull base is there.
+  const double chin =
+      head_centre.z() - head_radii.z() * std::sqrt(1.0 - std::pow(neck_radius / head_radii.x(), 2));
+  sk.primitives.push_back(
+      {Primitive::Kind::Ellipsoid, head_centre, {}, head_radii, b.skin, b.hair});
+  sk.joints["head_top"] = {0, 0, b.stature};
+  sk.primitives.push_back({Primitive::Kind::Capsule,
+                           {0, 0, chin},
+                           {0, 0, b.shoulder_height},
+                           {neck_radius, 0, 0},
+                           b.skin,
+                           b.skin});
+  sk.joints["skullbase"] = {0, 0, chin};
+  sk.joints["neck_base"] = {0, 0, b.shoulder_height - b.arm_radius};
+  // Shoulders and chest.
+  const double sw = b.shoulder_half_width;
+  sk.primitives.push_back({Primitive::Kind::Capsule,
+                           {-sw, 0, b.shoulder_height},
+                           {sw, 0, b.shoulder_height},
+                           {b.arm_radius * 1.15, 0, 0},
+                           b.shirt,
+                           b.shirt});
+  sk.primitives.push_back({Primitive::Kind::EllipticCylinder,
+                           {0, 0, 0},
+                           {b.hip_height - 0.02, b.shoulder_height, 0},
+                           {0.95 * sw, b.torso_half_depth, 0},
+                           b.shirt,
+                           b.shirt});
+  sk.primitives.push_back({Primitive::Kind::EllipticCylinder,
+                           {0, 0, 0},
+                           {b.hip_height - 0.09 * k, b.hip_height + 0.03, 0},
+                           {0.9 * sw, 0.95 * b.torso_half_depth, 0},
+                           b.trousers,
+                           b.trousers});
+  // Legs, feet apart.
+  const double leg_radius = 0.062 * k;
+  for (int side : {-1, 1}) {
+    sk.primitives.push_back({Primitive::Kind::Capsule,
+                             {side * 0.09 * k, 0, b.hip_height - 0.06 * k},
+                             {side * 0.13 * k, 0, leg_radius},
+                             {leg_radius, 0, 0},
+                             b.trousers,
+                             b.trousers});
+  }
+  // Arms.
+  double upper_elevation = 0, fore_elevation = 0;
+  if (pose == Pose::JointView) {
+    upper_elevation = -20;
+    fore_elevation = 45;
+  }
+  for (int side : {-1, 1}) {
+    const std::string p = side > 0 ? "l_" : "r_";
+    const Vec3 shoulder(side * sw, 0, b.shoulder_height);
+    const Vec3 elbow = shoulder + b.upper_arm * armDirection(side, upper_elevation);
+    const Vec3 wrist = elbow + b.lower_arm * armDirection(side, fore_elevation);
+    const Vec3 hand_dir = armDirection(side, 0);
+    const Vec3 tip = wrist + b.hand * hand_dir;
+    sk.joints[p + "shoulder"] = shoulder;
+    sk.joints[p + "elbow"] = elbow;
+    sk.joints[p + "wrist"] = wrist;
+    sk.joints[p + "fingertip"] = tip;
+    sk.primitives.push_back(
+        {Primitive::Kind::Capsule, shoulder, elbow, {b.arm_radius, 0, 0}, b.skin, b.skin});
+    sk.primitives.push_back(
+        {Primitive::Kind::Capsule, elbow, wrist, {b.forearm_radius, 0, 0}, b.skin, b.skin});
+    // The hand: flat, wide across the palm; palms down in the T-pose, forward in the joint
+    // and arms-side views.
+    const double thin = 0.014 * k, wide = 0.042 * k;
+    const Vec3 radii =
+        pose == Pose::TPose ? Vec3(0.5 * b.hand, wide, thin) : Vec3(0.5 * b.hand, thin, wide);
+    sk.primitives.push_back(
+        {Primitive::Kind::Ellipsoid, wrist + 0.5 * b.hand * hand_dir, {}, radii, b.skin, b.skin});
+  }
+  return sk;
+}
+
+}  // namespace
+
+Eigen::Vector2d PinholeCamera::project(const Vec3& world) const {
+  const Vec3 c = k * (r * world + t);
+  return {c.x() / c.z(), c.y() / c.z()};
+}
+
+Vec3 PinholeCamera::ray(double u, double v) const {
+  const Vec3 in_camera = k_inv * Vec3(u, v, 1.0);
+  return (r.transpose() * in_camera).normalized();
+}
+
+namespace {
+PinholeCamera camera(cv::Size size, const Eigen::Matrix3d& r, const Vec3& centre) {
+  const double f = 995.5556 * size.width / 1280.0;
+  PinholeCamera c;
+  c.k << f, 0, (size.width - 1) / 2.0, 0, f, (size.height - 1) / 2.0, 0, 0, 1;
+  c.k_inv = c.k.inverse();
+  c.r = r;
+  c.t = -r * centre;
+  c.size = size;
+  return c;
+}
+}  // namespace
+
+PinholeCamera frontCamera(cv::Size size) {
+  Eigen::Matrix3d r;
+  r << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  return camera(size, r, {0, -3.30, 1.30});
+}
+
+PinholeCamera sideCamera(cv::Size size) {
+  Eigen::Matrix3d r;
+  r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  return camera(size, r, {-3.10, 0, 1.30});
+}
+
+BodyShape randomShape(unsigned seed) {
+  std::mt19937 rng(seed);
+  auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  BodyShape b;
+  b.stature = uniform(1.50, 1.95);
+  const double k = b.stature / 1.72;
+  // Proportions of stature after adult anthropometric tables, each varied by about ±8 %.
+  b.shoulder_half_width = 0.105 * b.stature * uniform(0.9, 1.1);
+  b.shoulder_height = 0.818 * b.stature * uniform(0.98, 1.02);
+  b.upper_arm = 0.145 * b.stature * uniform(0.92, 1.08);
+  b.lower_arm = 0.148 * b.stature * uniform(0.92, 1.08);
+  b.hand = 0.110 * b.stature * uniform(0.92, 1.08);
+  b.arm_radius = 0.045 * k * uniform(0.85, 1.2);
+  b.forearm_radius = 0.034 * k * uniform(0.85, 1.15);
+  b.torso_half_depth = 0.12 * k * uniform(0.85, 1.25);
+  b.hip_height = 0.52 * b.stature * uniform(0.97, 1.03);
+  // Clothing the booth can see: not curtain blue (blue channel not dominant) and not floor
+  // grey (red at least 25 % above blue) — the same advice a booth operator gives.
+  auto garment = [&]() {
+    const int r = static_cast<int>(uniform(60, 240));
+    const int g = static_cast<int>(uniform(0.4 * r, 1.05 * r));
+    const int bl = static_cast<int>(uniform(0.2 * r, std::min(0.8 * r, 1.0 * g)));
+    return cv::Vec3b(static_cast<uint8_t>(bl), static_cast<uint8_t>(g), static_cast<uint8_t>(r));
+  };
+  b.shirt = garment();
+  b.trousers = garment();
+  const double tone = uniform(0.45, 1.0);
+  b.skin = cv::Vec3b(static_cast<uint8_t>(120 * tone), static_cast<uint8_t>(150 * tone),
+                     static_cast<uint8_t>(205 * tone));
+  return b;
+}
+
+std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose) {
+  return build(shape, pose).joints;
+}
+
+cv::Mat renderPlate(const PinholeCamera& camera, unsigned noise_seed) {
+  std::mt19937 rng(noise_seed);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  cv::Mat plate(camera.size, CV_8UC3);
+  // The floor meets the curtain 1.2 m behind the standing spot: below that row, grey floor.
+  const double horizon =
+      camera.k(1, 2) +
+      camera.k(1, 1) * 1.30 / (std::hypot(camera.centre().x(), camera.centre().y()) + 1.2);
+  for (int y = 0; y < plate.rows; ++y) {
+    for (int x = 0; x < plate.cols; ++x) {
+      const double shade = 0.9 + 0.15 * x / plate.cols;
+      const cv::Vec3d base =
+          y < horizon ? cv::Vec3d(185, 72, 35) * shade : cv::Vec3d(150, 146, 147);
+      plate.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(base[0] + noise(rng)),
+                                            cv::saturate_cast<uint8_t>(base[1] + noise(rng)),
+                                            cv::saturate_cast<uint8_t>(base[2] + noise(rng)));
+    }
+  }
+  return plate;
+}
+
+Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
+                const cv::Mat& plate, unsigned noise_seed) {
+  const Skeleton sk = build(shape, pose);
+  std::mt19937 rng(noise_seed);
+  std::normal_distribution<double> noise(0.0, 2.0);
+  // Nearest primitive along a ray: its colour, or none.
+  auto trace = [&](double u, double v) -> std::optional<cv::Vec3b> {
+    const Vec3 o = camera.centre();
+    const Vec3 d = camera.ray(u, v);
+    double best = 1e18;
+    std::optional<cv::Vec3b> colour;
+    for (const Primitive& p : sk.primitives) {
+      const auto t = hit(p, o, d);
+      if (t && *t < best) {
+        best = *t;
+        const bool top =
+            p.kind == Primitive::Kind::Ellipsoid && (o + *t * d).z() > p.a.z() + 0.3 * p.radii.z();
+        colour = top ? p.top_colour : p.colour;
+      }
+    }
+    return colour;
+  };
+  // The subject's box in the image, from its joints and a generous margin.
+  std::vector<cv::Point2f> projected;
+  for (const auto& [name, j] : sk.joints) {
+    const auto p = camera.project(j);
+    projected.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  for (const Primitive& p : sk.primitives) {
+    for (const Vec3& q : {p.a, p.b}) {
+      if (p.kind != Primitive::Kind::Capsule)
+        continue;
+      const auto pp = camera.project(q);
+      projected.emplace_back(static_cast<float>(pp.x()), static_cast<float>(pp.y()));
+    }
+  }
+  const int margin = camera.size.width / 12;
+  const cv::Rect box =
+      (cv::boundingRect(projected) + cv::Size(2 * margin, 2 * margin) - cv::Point(margin, margin)) &
+      cv::Rect(cv::Point(0, 0), camera.size);
+
+  Rendered out;
+  out.image = plate.clone();
+  out.mask = cv::Mat::zeros(camera.size, CV_8UC1);
+  cv::Mat centre_colour(camera.size, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (const auto c = trace(x, y)) {
+        out.mask.at<uint8_t>(y, x) = 255;
+        centre_colour.at<cv::Vec3b>(y, x) = *c;
+      }
+    }
+  }
+  // Colour: 3×3 supersampling at the silhouette's edge, the centre ray inside.
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      bool edge = false;
+      const uint8_t m = out.mask.at<uint8_t>(y, x);
+      for (int dy = -1; dy <= 1 && !edge; ++dy) {
+        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+          const int yy = std::clamp(y + dy, 0, camera.size.height - 1);
+          const int xx = std::clamp(x + dx, 0, camera.size.width - 1);
+          edge = out.mask.at<uint8_t>(yy, xx) != m;
+        }
+      }
+      if (!edge && !m)
+        continue;
+      cv::Vec3d sum(0, 0, 0);
+      if (edge) {
+        for (int sy = -1; sy <= 1; ++sy) {
+          for (int sx = -1; sx <= 1; ++sx) {
+            const auto c = trace(x + sx / 3.0, y + sy / 3.0);
+            const cv::Vec3b v = c ? *c : plate.at<cv::Vec3b>(y, x);
+            sum += cv::Vec3d(v[0], v[1], v[2]);
+          }
+        }
+        sum /= 9.0;
+      } else {
+        const cv::Vec3b v = centre_colour.at<cv::Vec3b>(y, x);
+        sum = cv::Vec3d(v[0], v[1], v[2]);
+      }
+      out.image.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(sum[0] + noise(rng)),
+                                                cv::saturate_cast<uint8_t>(sum[1] + noise(rng)),
+                                                cv::saturate_cast<uint8_t>(sum[2] + noise(rng)));
+    }
+  }
+  for (const auto& [name, j] : sk.joints)
+    out.joints[name] = camera.project(j);
+  return out;
+}
+
+std::map<std::string, Rendered> writeCapture(const BodyShape& shape,
+                                             const std::filesystem::path& dir, cv::Size size,
+                                             unsigned seed) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir / "images");
+  const PinholeCamera front = frontCamera(size);
+  const PinholeCamera side = sideCamera(size);
+  const cv::Mat front_plate = renderPlate(front, seed * 7 + 1);
+  const cv::Mat side_plate = renderPlate(side, seed * 7 + 2);
+  std::map<std::string, Rendered> views;
+  views["front"] = render(shape, Pose::TPose, front, front_plate, seed * 7 + 3);
+  views["side"] = render(shape, Pose::TPose, side, side_plate, seed * 7 + 4);
+  views["joint"] = render(shape, Pose::JointView, front, front_plate, seed * 7 + 5);
+  views["arms_side"] = render(shape, Pose::ArmsSide, front, front_plate, seed * 7 + 6);
+  const std::vector<int> jpeg = {cv::IMWRITE_JPEG_QUALITY, 95};
+  cv::imwrite((dir / "images" / "background_front.jpg").string(), front_plate, jpeg);
+  cv::imwrite((dir / "images" / "background_side.jpg").string(), side_plate, jpeg);
+  cv::imwrite((dir / "images" / "tpose_front.jpg").string(), views["front"].image, jpeg);
+  cv::imwrite((dir / "images" / "tpose_side.jpg").string(), views["side"].image, jpeg);
+  cv::imwrite((dir / "images" / "joint_front.jpg").string(), views["joint"].image, jpeg);
+  cv::imwrite((dir / "images" / "armsside_front.jpg").string(), views["arms_side"].image, jpeg);
+  return views;
+}
+
+}  // namespace bodybooth::synth

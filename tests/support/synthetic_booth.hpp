@@ -1,0 +1,80 @@
+// A synthetic booth for end-to-end tests: a parametric body of capsules and ellipsoids in the
+// booth's world frame (metres, Z up, +X the subject's left, +Y the subject's back), seen by
+// two pinhole cameras placed like the real booth's, rendered into a capture directory with
+// exact masks and projected 2D joints. Seeded: one seed, one person.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <opencv2/core/mat.hpp>
+#include <string>
+#include <vector>
+
+namespace bodybooth::synth {
+
+using Vec3 = Eigen::Vector3d;
+
+struct PinholeCamera {
+  Eigen::Matrix3d k;
+  Eigen::Matrix3d k_inv;
+  Eigen::Matrix3d r;  // camera_from_world rotation
+  Vec3 t;             // camera_from_world translation
+  cv::Size size;
+  Eigen::Vector2d project(const Vec3& world) const;
+  Vec3 centre() const { return -r.transpose() * t; }
+  // Unit ray direction in world coordinates through pixel (u, v).
+  Vec3 ray(double u, double v) const;
+};
+
+// The booth's two cameras (as in shared/data/booth-s1) at the given image size.
+PinholeCamera frontCamera(cv::Size size);
+PinholeCamera sideCamera(cv::Size size);
+
+// T-pose (arms horizontal, palms down), joint view (upper arms 20° below horizontal, forearms
+// 45° above, hands horizontal), arms-side (the T-pose with palms forward).
+enum class Pose { TPose, JointView, ArmsSide };
+
+// Body proportions, metres.
+struct BodyShape {
+  double stature = 1.72;
+  double shoulder_half_width = 0.18;  // joint to mid-line
+  double shoulder_height = 1.42;      // shoulder joints above the floor
+  double upper_arm = 0.25;
+  double lower_arm = 0.255;
+  double hand = 0.19;
+  double arm_radius = 0.045;
+  double forearm_radius = 0.035;
+  double torso_half_depth = 0.12;
+  double hip_height = 0.90;
+  cv::Vec3b shirt{220, 220, 225};  // BGR
+  cv::Vec3b skin{140, 165, 205};
+  cv::Vec3b trousers{70, 100, 130};
+  cv::Vec3b hair{40, 45, 50};
+};
+
+// A random adult: stature 1.50–1.95 m, proportions within anthropometric ranges, random
+// non-blue clothing.
+BodyShape randomShape(unsigned seed);
+
+struct Rendered {
+  cv::Mat image;  // 8-bit BGR, edges anti-aliased by 3×3 supersampling
+  cv::Mat mask;   // 255 where the ray through the pixel centre hits the body
+  std::map<std::string, Eigen::Vector2d> joints;  // projected, names as in the scan package
+};
+
+// The empty booth: a blue curtain with soft shading and sensor noise.
+cv::Mat renderPlate(const PinholeCamera& camera, unsigned noise_seed);
+Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
+                const cv::Mat& plate, unsigned noise_seed);
+
+// The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase).
+std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
+
+// Writes a capture directory (images/background_*.jpg, tpose_*, joint_front, armsside_front)
+// and returns the renders by view name ("front", "side", "joint", "arms_side").
+std::map<std::string, Rendered> writeCapture(const BodyShape& shape,
+                                             const std::filesystem::path& dir, cv::Size size,
+                                             unsigned seed);
+
+}  // namespace bodybooth::synth
