@@ -512,8 +512,6 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   const cv::Mat local = localMaxima(distance, static_cast<int>(std::lround(3 * o.min_skeleton_px)));
   out.skeleton = cv::Mat::zeros(mask.size(), CV_8UC1);
   local.copyTo(out.skeleton(roi));
-  cv::Mat full_distance = cv::Mat::zeros(mask.size(), CV_32S);
-  distance.copyTo(full_distance(roi));
 
   CornerOptions skeleton_corners =
       scaled(o.skeleton_t_arm, o.skeleton_t_d, o.skeleton_t_angle_deg, h);
@@ -540,9 +538,12 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
           StepFailure{"arm skeleton", std::string("no skeleton on the ") + side.name + " arm"};
       return out;
     }
-    const std::vector<cv::Point> chain =
-        modifiedChainCode(out.skeleton, full_distance, outer, shoulder,
+    // Traced in the upper body's box, then moved back to image coordinates.
+    std::vector<cv::Point> chain =
+        modifiedChainCode(local, distance, outer - roi.tl(), shoulder - roi.tl(),
                           static_cast<int>(std::lround(o.skeleton_gap * h)));
+    for (cv::Point& p : chain)
+      p += roi.tl();
     out.arm_chains.push_back(chain);
     const std::vector<cv::Point2d> points = toDouble(chain);
     const std::vector<Corner> corners = detectCorners(points, false, skeleton_corners);

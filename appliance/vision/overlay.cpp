@@ -11,6 +11,16 @@ const cv::Scalar kCorner(0, 0, 255);
 const cv::Scalar kJoint(255, 0, 255);
 const cv::Scalar kCut(0, 140, 255);
 const cv::Scalar kText(255, 255, 255);
+const cv::Scalar kFeature(255, 160, 0);
+
+bool isJoint(const std::string& name) {
+  for (const char* joint : {"shoulder", "elbow", "wrist", "fingertip", "head_top", "skullbase"}) {
+    const std::string j(joint);
+    if (name == j || name == "l_" + j || name == "r_" + j)
+      return true;
+  }
+  return false;
+}
 
 cv::Point px(const cv::Point2d& p) {
   return {static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))};
@@ -48,10 +58,21 @@ cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
   for (const Corner& c : analysis.arm_corners) {
     cv::circle(out, px(c.point), 5, kCorner, 2, cv::LINE_AA);
   }
+  // Joints get a cross and their name; feature points (armpits, shoulder tops, neck sides,
+  // the skeleton's elbow corner) only a dot, so the labels stay readable.
   for (const auto& [name, p] : analysis.joints) {
-    cv::drawMarker(out, px(p), kJoint, cv::MARKER_CROSS, 10, 2);
-    cv::putText(out, name, px(p) + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale, kText,
-                1, cv::LINE_AA);
+    if (!isJoint(name)) {
+      cv::circle(out, px(p), 3, kFeature, cv::FILLED, cv::LINE_AA);
+      continue;
+    }
+    cv::drawMarker(out, px(p), kJoint, cv::MARKER_CROSS, 12, 2);
+    // Labels of the subject's left side go to the right of the point, the others to the left.
+    const bool left = name.rfind("l_", 0) == 0;
+    int baseline = 0;
+    const cv::Size text =
+        cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale, 1, &baseline);
+    const cv::Point at = px(p) + (left ? cv::Point(8, -8) : cv::Point(-8 - text.width, -8));
+    cv::putText(out, name, at, cv::FONT_HERSHEY_SIMPLEX, 0.8 * scale, kText, 1, cv::LINE_AA);
   }
   std::string banner = title;
   cv::Scalar colour = kText;

@@ -159,6 +159,28 @@ void BM_FrontViewPipeline(benchmark::State& state) {
   }
 }
 
+// The joint view, segmentation to arm lengths (skeleton, modified chain codes, corners).
+void BM_JointViewPipeline(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  SegmentationOptions so;
+  SilhouetteOptions sil;
+  JointOptions jo;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  cv::Mat raw;
+  segment(model, f.tpose, so, raw);
+  const SilhouetteResult front = extractSilhouette(cleanMask(raw, sil), sil);
+  const ViewAnalysis front_analysis = analyseTPose(*front.silhouette, jo);
+  for (auto _ : state) {
+    const cv::Rect region = findSubjectRegion(model, f.joint, so);
+    segment(model, f.joint, so, raw, region);
+    cv::Mat cleaned = cleanMask(raw, sil, region);
+    refineBoundary(model, f.joint, so, cleaned);
+    const SilhouetteResult s = extractSilhouette(cleaned, sil);
+    BodyParameters body;
+    benchmark::DoNotOptimize(analyseJointView(*s.silhouette, &front_analysis.joints, jo, body));
+  }
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   b->Arg(1280)->Arg(1920)->Unit(benchmark::kMillisecond);
 }
@@ -179,6 +201,7 @@ BENCHMARK(BM_Silhouette)->Apply(sizes);
 BENCHMARK(BM_ChamferSkeleton)->Apply(sizes);
 BENCHMARK(BM_CvDistanceTransformFullFrame)->Apply(sizes);
 BENCHMARK(BM_FrontViewPipeline)->Apply(sizes);
+BENCHMARK(BM_JointViewPipeline)->Apply(sizes);
 
 }  // namespace
 
