@@ -494,17 +494,21 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   ViewAnalysis out;
   const double h = silhouetteHeight(silhouette);
   const cv::Mat mask = cutMask(silhouette);
-  const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
-  const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
   // The subject stands on the same spot as in the front view a few seconds earlier, and the
   // front view's armpits are the clearer ones (arms horizontal): its shoulders serve here.
+  // Only without them are the joint view's own boundary corners needed.
   if (front_shoulders && front_shoulders->contains("l_shoulder") &&
       front_shoulders->contains("r_shoulder")) {
+    out.contour = boundary(mask, silhouette.bbox).pixels;
     out.joints["l_shoulder"] = front_shoulders->at("l_shoulder");
     out.joints["r_shoulder"] = front_shoulders->at("r_shoulder");
     out.quality.push_back("shoulders_from_front_view");
-  } else if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
-    return out;
+  } else {
+    const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
+    const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
+    if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
+      return out;
+    }
   }
   // Skeleton (§5.1) of the upper body only: the work stays where the person is.
   const cv::Rect roi = cv::boundingRect(mask);

@@ -1,5 +1,7 @@
 #include "appliance/vision/segmentation.hpp"
 
+#include "appliance/vision/silhouette.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
@@ -340,35 +342,21 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
   // Join the body's parts (an arm thinned by the averaging), then keep the largest region.
   cv::morphologyEx(coarse_mask, coarse_mask, cv::MORPH_CLOSE,
                    cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-  cv::Mat labels;
-  cv::Mat stats;
-  cv::Mat centroids;
-  const int n = cv::connectedComponentsWithStats(coarse_mask, labels, stats, centroids, 8, CV_32S);
-  int best = 0;
-  for (int i = 1; i < n; ++i) {
-    if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) {
-      best = i;
-    }
-  }
+  const std::vector<cv::Point> outline = largestRegionOutline(coarse_mask);
   // Sensor noise leaves specks; a subject is far larger than any of them.
   constexpr double kMinSubjectFraction = 0.002;
-  if (best == 0 ||
-      stats.at<int>(best, cv::CC_STAT_AREA) < kMinSubjectFraction * coarse_mask.total()) {
+  if (outline.empty() ||
+      cv::contourArea(outline) < kMinSubjectFraction * static_cast<double>(coarse_mask.total())) {
     return {};
   }
+  const cv::Rect box = cv::boundingRect(outline);
   const double sx = static_cast<double>(frame_bgr.cols) / coarse.cols;
   const double sy = static_cast<double>(frame_bgr.rows) / coarse.rows;
   const int m = options.region_margin_px;
-  const int x0 = static_cast<int>(stats.at<int>(best, cv::CC_STAT_LEFT) * sx) - m;
-  const int y0 = static_cast<int>(stats.at<int>(best, cv::CC_STAT_TOP) * sy) - m;
-  const int x1 =
-      static_cast<int>(std::ceil(
-          (stats.at<int>(best, cv::CC_STAT_LEFT) + stats.at<int>(best, cv::CC_STAT_WIDTH)) * sx)) +
-      m;
-  const int y1 =
-      static_cast<int>(std::ceil(
-          (stats.at<int>(best, cv::CC_STAT_TOP) + stats.at<int>(best, cv::CC_STAT_HEIGHT)) * sy)) +
-      m;
+  const int x0 = static_cast<int>(box.x * sx) - m;
+  const int y0 = static_cast<int>(box.y * sy) - m;
+  const int x1 = static_cast<int>(std::ceil((box.x + box.width) * sx)) + m;
+  const int y1 = static_cast<int>(std::ceil((box.y + box.height) * sy)) + m;
   return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & whole;
 }
 

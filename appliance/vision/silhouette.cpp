@@ -52,6 +52,21 @@ void SilhouetteOptions::check() const {
   }
 }
 
+std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offset) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, offset);
+  size_t best = contours.size();
+  double best_area = -1.0;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double area = cv::contourArea(contours[i]);
+    if (area > best_area) {
+      best_area = area;
+      best = i;
+    }
+  }
+  return best < contours.size() ? std::move(contours[best]) : std::vector<cv::Point>{};
+}
+
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
   return cleanMask(raw, options, cv::Rect(cv::Point(0, 0), raw.size()));
 }
@@ -72,21 +87,11 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
         m, m, cv::MORPH_CLOSE,
         cv::getStructuringElement(cv::MORPH_RECT, {options.close_px, options.close_px}));
   }
-  // The largest region is the one with the largest outer boundary; filling that boundary
-  // also fills the region's holes.
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, roi.tl());
-  int best = -1;
-  double best_area = -1.0;
-  for (size_t i = 0; i < contours.size(); ++i) {
-    const double area = cv::contourArea(contours[i]);
-    if (area > best_area) {
-      best_area = area;
-      best = static_cast<int>(i);
-    }
-  }
-  if (best >= 0) {
-    cv::drawContours(out, contours, best, 255, cv::FILLED, cv::LINE_8);
+  // Filling the largest region's outer boundary also fills its holes.
+  const std::vector<cv::Point> outline = largestRegionOutline(m, roi.tl());
+  if (!outline.empty()) {
+    cv::drawContours(out, std::vector<std::vector<cv::Point>>{outline}, 0, 255, cv::FILLED,
+                     cv::LINE_8);
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace bodybooth::vision {
 
@@ -47,6 +48,11 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
 // The same looking only inside `region` (e.g. findSubjectRegion's); 0 outside it.
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region);
+
+// The outer boundary (polygon vertices) of the largest region of `mask` (CV_8U, nonzero =
+// region), shifted by `offset`; empty when there is none. Its filled polygon is the region
+// with its holes filled.
+std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offset = {});
 
 // The row where the gap between the legs closes (the crotch), scanning up from the lowest
 // rows of the silhouette; nullopt when the legs show no gap.
