@@ -65,30 +65,21 @@ void BM_MemcpyFloor(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * src.total() * src.elemSize());
 }
 
+// Args: width, pre-filter size, and 1 to run as the pipeline does (the coarse pass, then full
+// resolution in its region) or 0 for the whole frame.
 void BM_Segmentation(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
   SegmentationOptions o;
   o.prefilter_px = static_cast<int>(state.range(1));
+  const bool in_region = state.range(2) != 0;
   const BackgroundModel model = BackgroundModel::fromPlate(f.plate, o);
+  const cv::Rect whole(cv::Point(0, 0), f.tpose.size());
   cv::Mat mask;
   for (auto _ : state) {
-    segment(model, f.tpose, o, mask);
+    segment(model, f.tpose, o, mask, in_region ? findSubjectRegion(model, f.tpose, o) : whole);
     benchmark::DoNotOptimize(mask.data);
   }
   state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
-}
-
-// Segmentation as the pipeline runs it: the coarse pass, then full resolution in its region.
-void BM_SegmentationInRegion(benchmark::State& state) {
-  const Frames& f = frames(static_cast<int>(state.range(0)));
-  SegmentationOptions o;
-  o.prefilter_px = static_cast<int>(state.range(1));
-  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, o);
-  cv::Mat mask;
-  for (auto _ : state) {
-    segment(model, f.tpose, o, mask, findSubjectRegion(model, f.tpose, o));
-    benchmark::DoNotOptimize(mask.data);
-  }
 }
 
 void BM_Mog2(benchmark::State& state) {
@@ -187,14 +178,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_MemcpyFloor)->Apply(sizes);
 BENCHMARK(BM_Segmentation)
-    ->Args({1280, 3})
-    ->Args({1920, 3})
-    ->Args({1920, 1})
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SegmentationInRegion)
-    ->Args({1280, 3})
-    ->Args({1920, 3})
-    ->Args({1920, 1})
+    ->ArgsProduct({{1280, 1920}, {1, 3}, {0, 1}})
+    ->ArgNames({"width", "prefilter", "in_region"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Mog2)->Apply(sizes);
 BENCHMARK(BM_Silhouette)->Apply(sizes);
