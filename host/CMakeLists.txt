@@ -1,2 +1,4 @@
-# Host reconstruction (calibration, reconstruction, export, motion, server) lands here; see
-# DESIGN.md. The scan package it reads is defined in common/scan.
+# The host side: calibration and epipolar geometry (calib), reconstruction (recon). Export,
+# motion, the server and the CLI land here next; see DESIGN.md.
+add_subdirectory(calib)
+add_subdirectory(recon)

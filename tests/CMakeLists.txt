@@ -34,6 +34,10 @@ bodybooth_test(appliance_pipeline_test
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 
+bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp
+               DEPS bodybooth_calib nlohmann_json::nlohmann_json bodybooth::opencv opencv_calib3d)
+bodybooth_test(host_recon_test SOURCES host/recon/bspline_test.cpp DEPS bodybooth_recon)
+
 # The command-line contract, run as a user would.
 add_test(NAME cli.appliance_process_sample
          COMMAND ${CMAKE_COMMAND} -E env $<TARGET_FILE:bodybooth-appliance> process

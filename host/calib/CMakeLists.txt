@@ -1,0 +1,1 @@
+bodybooth_library(bodybooth_calib SOURCES epipolar.cpp DEPS Eigen3::Eigen)
