@@ -2,3 +2,4 @@
 # motion, the server and the CLI land here next; see DESIGN.md.
 add_subdirectory(calib)
 add_subdirectory(recon)
+add_subdirectory(app)

@@ -34,8 +34,8 @@ bodybooth_test(appliance_pipeline_test
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 
-bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp
-               DEPS bodybooth_calib nlohmann_json::nlohmann_json bodybooth::opencv opencv_calib3d)
+bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
+               DEPS bodybooth_calib)
 bodybooth_test(host_recon_test SOURCES host/recon/bspline_test.cpp DEPS bodybooth_recon)
 
 # The command-line contract, run as a user would.
@@ -44,6 +44,19 @@ add_test(NAME cli.appliance_process_sample
                  --capture ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1)
 add_test(NAME cli.appliance_help COMMAND bodybooth-appliance --help)
+add_test(NAME cli.host_calibrate_sample
+         COMMAND bodybooth-host calibrate
+                 --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
+                 --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_front.jpg
+                 --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
+add_test(NAME cli.host_calibrate_not_an_image
+         COMMAND bodybooth-host calibrate
+                 --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
+                 --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/README.md
+                 --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-bad.json)
+set_tests_properties(cli.host_calibrate_not_an_image PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)
