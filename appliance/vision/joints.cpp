@@ -552,8 +552,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     const std::vector<cv::Point2d> points = toDouble(chain);
     const std::vector<Corner> corners = detectCorners(points, false, skeleton_corners);
     out.arm_corners.insert(out.arm_corners.end(), corners.begin(), corners.end());
-    // Elbow: the lowermost corner (§5.4). Wrist: the next corner outwards along the chain,
-    // which in the joint view's pose is the top of the rising forearm.
+    // Elbow: the lowermost corner (§5.4); the wrist is chosen below.
     const Corner* elbow = nullptr;
     for (const Corner& c : corners) {
       if (!elbow || c.point.y > elbow->point.y)
