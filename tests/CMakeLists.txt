@@ -37,6 +37,8 @@ bodybooth_test(appliance_pipeline_test
 bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
                DEPS bodybooth_calib)
 bodybooth_test(host_recon_test SOURCES host/recon/bspline_test.cpp DEPS bodybooth_recon)
+bodybooth_test(host_motion_test SOURCES host/motion/arm_chain_test.cpp
+               DEPS bodybooth_motion nlohmann_json::nlohmann_json)
 
 # The command-line contract, run as a user would.
 add_test(NAME cli.appliance_process_sample

@@ -1,0 +1,1 @@
+bodybooth_library(bodybooth_motion SOURCES arm_chain.cpp DEPS bodybooth_geometry)
