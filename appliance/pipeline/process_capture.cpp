@@ -127,12 +127,8 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
       continue;
     }
     const auto model = vision::BackgroundModel::fromPlate(plate, options.segmentation);
-    cv::Mat raw;
-    const cv::Rect region = vision::findSubjectRegion(model, image, options.segmentation);
-    vision::segment(model, image, options.segmentation, raw, region);
-    cv::Mat cleaned = vision::cleanMask(raw, options.silhouette, region);
-    vision::refineBoundary(model, image, options.segmentation, cleaned);
-    vision::SilhouetteResult sil = vision::extractSilhouette(cleaned, options.silhouette);
+    vision::SilhouetteResult sil =
+        vision::silhouetteOfFrame(model, image, options.segmentation, options.silhouette);
     if (v == ViewId::Side && sil.silhouette) {
       sil.silhouette->cut_row.reset();  // the side camera sees no gap between the legs
     }

@@ -185,4 +185,15 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
   return result;
 }
 
+SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                                   const SegmentationOptions& segmentation,
+                                   const SilhouetteOptions& options) {
+  const cv::Rect region = findSubjectRegion(model, frame_bgr, segmentation);
+  cv::Mat raw;
+  segment(model, frame_bgr, segmentation, raw, region);
+  cv::Mat cleaned = cleanMask(raw, options, region);
+  refineBoundary(model, frame_bgr, segmentation, cleaned);
+  return extractSilhouette(cleaned, options);
+}
+
 }  // namespace bodybooth::vision

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "appliance/vision/segmentation.hpp"
+
 namespace bodybooth::vision {
 
 struct SilhouetteOptions {
@@ -48,6 +50,13 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
 // The same looking only inside `region` (e.g. findSubjectRegion's); 0 outside it.
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region);
+
+// The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
+// (findSubjectRegion), segmentation and clean-up inside it, boundary refinement, then
+// extractSilhouette.
+SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                                   const SegmentationOptions& segmentation,
+                                   const SilhouetteOptions& options);
 
 // The outer boundary (polygon vertices) of the largest region of `mask` (CV_8U, nonzero =
 // region), shifted by `offset`; empty when there is none. Its filled polygon is the region

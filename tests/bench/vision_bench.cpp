@@ -137,13 +137,8 @@ void BM_FrontViewPipeline(benchmark::State& state) {
   BodyParameters body;
   body.left = ArmLengths{74.0 * scale, 77.0 * scale, 58.0 * scale};
   body.right = body.left;
-  cv::Mat raw;
   for (auto _ : state) {
-    const cv::Rect region = findSubjectRegion(model, f.tpose, so);
-    segment(model, f.tpose, so, raw, region);
-    cv::Mat cleaned = cleanMask(raw, sil, region);
-    refineBoundary(model, f.tpose, so, cleaned);
-    const SilhouetteResult s = extractSilhouette(cleaned, sil);
+    const SilhouetteResult s = silhouetteOfFrame(model, f.tpose, so, sil);
     ViewAnalysis a = analyseTPose(*s.silhouette, jo);
     locateArmJoints(*s.silhouette, body, jo, a);
     benchmark::DoNotOptimize(a);
@@ -157,16 +152,10 @@ void BM_JointViewPipeline(benchmark::State& state) {
   SilhouetteOptions sil;
   JointOptions jo;
   const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
-  cv::Mat raw;
-  segment(model, f.tpose, so, raw);
-  const SilhouetteResult front = extractSilhouette(cleanMask(raw, sil), sil);
+  const SilhouetteResult front = silhouetteOfFrame(model, f.tpose, so, sil);
   const ViewAnalysis front_analysis = analyseTPose(*front.silhouette, jo);
   for (auto _ : state) {
-    const cv::Rect region = findSubjectRegion(model, f.joint, so);
-    segment(model, f.joint, so, raw, region);
-    cv::Mat cleaned = cleanMask(raw, sil, region);
-    refineBoundary(model, f.joint, so, cleaned);
-    const SilhouetteResult s = extractSilhouette(cleaned, sil);
+    const SilhouetteResult s = silhouetteOfFrame(model, f.joint, so, sil);
     BodyParameters body;
     benchmark::DoNotOptimize(analyseJointView(*s.silhouette, &front_analysis.joints, jo, body));
   }
