@@ -46,6 +46,7 @@ add_test(NAME cli.appliance_process_sample
                  --capture ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1)
 add_test(NAME cli.appliance_help COMMAND bodybooth-appliance --help)
+add_test(NAME cli.host_help COMMAND bodybooth-host --help)
 add_test(NAME cli.host_calibrate_sample
          COMMAND bodybooth-host calibrate
                  --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
