@@ -37,6 +37,10 @@ std::vector<geom::Twist> ArmChain::twists5() const {
 }
 
 ArmJoints ArmChain::pose(const std::vector<double>& angles) const {
+  return pose(angles, Vec3::Zero());
+}
+
+ArmJoints ArmChain::pose(const std::vector<double>& angles, const Vec3& shift_per_radian) const {
   std::vector<geom::Twist> twists;
   if (angles.size() == 3) {
     twists = twists3();
@@ -49,9 +53,10 @@ ArmJoints ArmChain::pose(const std::vector<double>& angles) const {
   // Each joint moves with the product of the exponentials of the joints before it:
   // the elbow with the shoulder's, the wrist with the shoulder's and the elbow's, …
   const size_t elbow_after = angles.size() == 3 ? 1 : 3;  // twists that move the elbow
-  Eigen::Matrix4d g = Eigen::Matrix4d::Identity();
+  const double elevation = angles[angles.size() == 3 ? 0 : 1];
+  Eigen::Matrix4d g = geom::twistExp(geom::Twist{shift_per_radian, Vec3::Zero()}, elevation);
   ArmJoints out;
-  out.shoulder = rest_.shoulder;
+  out.shoulder = geom::transformPoint(g, rest_.shoulder);
   for (size_t i = 0; i < twists.size(); ++i) {
     g = g * geom::twistExp(twists[i], angles[i]);
     if (i + 1 == elbow_after)

@@ -44,6 +44,11 @@ class ArmChain {
   // twist (3 or 5).
   ArmJoints pose(const std::vector<double>& angles) const;
 
+  // The joint-transformed model (§7.2.2): the shoulder itself moves, linearly steered by the
+  // shoulder's elevation angle — a pure translation (an infinite-pitch twist) of
+  // `shift_per_radian` (m/rad) per radian of elevation, applied before the rotations.
+  ArmJoints pose(const std::vector<double>& angles, const Vec3& shift_per_radian) const;
+
  private:
   ArmSide side_;
   ArmJoints rest_;

@@ -70,6 +70,23 @@ TEST(ArmChainTest, FiveDofReducesToThreeAndKeepsSegmentLengths) {
   EXPECT_THROW(chain.pose({1.0, 2.0}), std::invalid_argument);
 }
 
+TEST(ArmChainTest, JointTransformedShoulderMovesWithTheElevation) {
+  const ArmChain chain(ArmSide::Left, {0.18, 0.0, 1.35}, 0.25, 0.26, 0.19);
+  const Vec3 shift(-0.01, 0.0, 0.03);  // m per radian: in and up as the arm rises
+  for (double elevation : {-1.2, -0.4, 0.0, 0.7}) {
+    const ArmJoints plain = chain.pose({elevation, 0.3, 0.1});
+    const ArmJoints moved = chain.pose({elevation, 0.3, 0.1}, shift);
+    const Vec3 expected = elevation * shift;
+    // The whole arm translates with the shoulder; nothing else changes.
+    EXPECT_LT((moved.shoulder - plain.shoulder - expected).norm(), 1e-12);
+    EXPECT_LT((moved.elbow - plain.elbow - expected).norm(), 1e-12);
+    EXPECT_LT((moved.hand - plain.hand - expected).norm(), 1e-12);
+  }
+  // In the 5-DOF chain the elevation is the second angle.
+  const ArmJoints five = chain.pose({0.2, 0.5, 0.0, 0.0, 0.0}, shift);
+  EXPECT_LT((five.shoulder - chain.rest().shoulder - 0.5 * shift).norm(), 1e-12);
+}
+
 // The sample's tracking sequence: its rig's joints follow the chain posed with its own
 // frontal-plane angles.
 TEST(ArmChainTest, ReproducesTheSampleTrackingSequence) {
