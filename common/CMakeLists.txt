@@ -1,4 +1,5 @@
 add_subdirectory(log)
 add_subdirectory(sys)
 add_subdirectory(geometry)
+add_subdirectory(camera)
 add_subdirectory(scan)

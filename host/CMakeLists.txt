@@ -1,7 +1,10 @@
-# The host side: calibration and epipolar geometry (calib), reconstruction (recon), arm
-# kinematics (motion), the CLI (app). Export, tracking and the server land here next; see
+# The host side: calibration and epipolar geometry (calib), slice reconstruction and
+# measurements (recon), meshes, VRML and previews (export), one scan end to end (pipeline),
+# arm kinematics (motion), the CLI (app). Tracking and the server land here next; see
 # DESIGN.md.
 add_subdirectory(calib)
 add_subdirectory(recon)
+add_subdirectory(export)
+add_subdirectory(pipeline)
 add_subdirectory(motion)
 add_subdirectory(app)

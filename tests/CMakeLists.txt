@@ -23,6 +23,8 @@ target_compile_definitions(bodybooth_synth PRIVATE EIGEN_NO_DEBUG)
 bodybooth_test(common_geometry_test SOURCES common/geometry_test.cpp DEPS bodybooth_geometry)
 bodybooth_test(common_scan_test SOURCES common/manifest_test.cpp common/scan_dir_test.cpp
                DEPS bodybooth_scan)
+bodybooth_test(common_camera_test SOURCES common/camera_test.cpp
+               DEPS bodybooth_camera bodybooth::opencv opencv_calib3d)
 bodybooth_test(common_log_test SOURCES common/log_test.cpp DEPS bodybooth_log)
 bodybooth_test(appliance_vision_test
   SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
@@ -36,7 +38,10 @@ bodybooth_test(appliance_pipeline_test
 
 bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
                DEPS bodybooth_calib)
-bodybooth_test(host_recon_test SOURCES host/recon/bspline_test.cpp DEPS bodybooth_recon)
+bodybooth_test(host_recon_test
+  SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
+          host/recon/slices_test.cpp
+  DEPS bodybooth_recon bodybooth_calib)
 bodybooth_test(host_motion_test SOURCES host/motion/arm_chain_test.cpp
                DEPS bodybooth_motion nlohmann_json::nlohmann_json)
 

@@ -1,14 +1,20 @@
 // bodybooth-host: the host's command line. `calibrate` calibrates the two booth cameras from
-// one image of the cube each.
+// one image of the cube each; `reconstruct` turns scan directories into body models.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
 #include "host/calib/calibrate.hpp"
+#include "host/pipeline/reconstruct_scan.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -46,6 +52,63 @@ void report(const calib::CameraCalibration& c) {
               1000.0 * (c.opencv_centre_world - c.centre_world).norm(), c.opencv_rms_px);
 }
 
+std::string summaryLine(const pipeline::ScanReport& r) {
+  char line[512];
+  if (!r.ok) {
+    std::snprintf(line, sizeof line, "FAILED %s: %s", r.dir.string().c_str(), r.error.c_str());
+    return line;
+  }
+  const auto& m = r.measurements;
+  std::snprintf(line, sizeof line,
+                "ok     %s: %.2f s, stature %.0f mm, span %.0f mm, chest %.0f mm, waist %.0f "
+                "mm, IoU front %.3f side %.3f",
+                r.dir.string().c_str(), r.seconds, 1000 * m.stature_m, m.lengths_mm.at("arm_span"),
+                m.girths.at("chest").value_mm, m.girths.at("waist").value_mm, r.iou_front,
+                r.iou_side);
+  return line;
+}
+
+// Reconstructs every scan on `jobs` threads; one line per scan on stdout as it finishes, a
+// progress bar on stderr when that is a terminal. Returns the number of failed scans.
+int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_path, int jobs) {
+  const auto cameras = camera::readCameras(cameras_path);
+  const pipeline::ReconstructOptions options;
+  const bool bar = isatty(STDERR_FILENO) != 0;
+  std::atomic<size_t> next{0};
+  std::mutex io;
+  size_t done = 0;
+  int failed = 0;
+  auto worker = [&] {
+    for (size_t i = next++; i < dirs.size(); i = next++) {
+      const pipeline::ScanReport r = pipeline::reconstructScan(dirs[i], cameras, options);
+      const std::lock_guard lock(io);
+      ++done;
+      failed += r.ok ? 0 : 1;
+      if (bar)
+        std::fprintf(stderr, "\r\033[K");
+      std::printf("%s\n", summaryLine(r).c_str());
+      std::fflush(stdout);
+      if (bar) {
+        constexpr int kWidth = 30;
+        const int filled = static_cast<int>(kWidth * done / dirs.size());
+        std::fprintf(stderr, "[%s%s] %zu/%zu scans, %d failed", std::string(filled, '#').c_str(),
+                     std::string(kWidth - filled, ' ').c_str(), done, dirs.size(), failed);
+        std::fflush(stderr);
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(dirs.size()))); ++t)
+      pool.emplace_back(worker);
+  }
+  if (bar)
+    std::fprintf(stderr, "\n");
+  std::printf("%zu scans: %zu reconstructed, %d failed\n", dirs.size(), dirs.size() - failed,
+              failed);
+  return failed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -62,6 +125,18 @@ int main(int argc, char** argv) {
   calibrate->add_option("--side", side, "side camera image of the cube")->required();
   calibrate->add_option("--out", out, "camera file to write")->required();
 
+  std::vector<fs::path> scans;
+  fs::path cameras_path;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  CLI::App* reconstruct = app.add_subcommand(
+      "reconstruct", "reconstruct scan directories into model.wrl, measurements.json and previews");
+  reconstruct->add_option("scans", scans, "scan directories (bodybooth-appliance process --out)")
+      ->required();
+  reconstruct->add_option("--cameras", cameras_path, "camera file from `calibrate`")->required();
+  reconstruct->add_option("--jobs", jobs, "scans reconstructed in parallel")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*calibrate) {
@@ -74,6 +149,8 @@ int main(int argc, char** argv) {
       scan::writeFileAtomic(out, calib::camerasJson(cameras));
       std::printf("cameras written to %s\n", fs::absolute(out).string().c_str());
     }
+    if (*reconstruct)
+      return reconstructAll(scans, cameras_path, jobs) == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::cerr << "bodybooth-host: " << e.what() << "\n";
     return 1;

@@ -1,0 +1,40 @@
+// Triangle meshes of a reconstructed body's surface patches, in the H-Anim humanoid frame
+// (metres, x to the subject's left, y up, z forwards, origin on the floor below the
+// humanoid root), with per-vertex normals and grid texture coordinates (§6.5: u around the
+// slice, v along the part).
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "host/recon/body.hpp"
+
+namespace bodybooth::exporter {
+
+using Vec2 = Eigen::Vector2d;
+using Vec3 = Eigen::Vector3d;
+
+struct Mesh {
+  std::string segment;  // H-Anim segment name
+  std::string joint;    // the joint it hangs from
+  std::vector<Vec3> vertices;
+  std::vector<Vec3> normals;               // unit, outwards, one per vertex
+  std::vector<Vec2> uv;                    // one per vertex, in [0, 1]²
+  std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from outside
+};
+
+// World → humanoid: p_h = Rᵀ (p − origin) with R = body.frame.
+struct HumanoidFrame {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Vec3 origin = Vec3::Zero();
+  Vec3 toHumanoid(const Vec3& world) const { return r.transpose() * (world - origin); }
+  Vec3 toWorld(const Vec3& humanoid) const { return r * humanoid + origin; }
+};
+HumanoidFrame humanoidFrame(const recon::Body& body);
+
+// One mesh per part; the skull is closed at the head top and each hand at the fingertip.
+// Vertices are in the humanoid frame. Throws recon::ReconError when a point is not finite.
+std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& frame);
+
+}  // namespace bodybooth::exporter

@@ -1,0 +1,39 @@
+// One scan directory in, one body model out (DESIGN.md "reconstruct"): reads the scan
+// package, reconstructs, and writes model.wrl, measurements.json and the preview PNGs into
+// the scan directory. Thread-safe: scans may be reconstructed in parallel.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/camera/camera.hpp"
+#include "host/recon/body.hpp"
+#include "host/recon/measure.hpp"
+
+namespace bodybooth::pipeline {
+
+struct ScanReport {
+  std::filesystem::path dir;
+  bool ok = false;
+  std::string error;                 // "<step>: <reason>" when !ok
+  std::vector<std::string> written;  // files written into dir, even on failure
+  std::vector<std::string> notes;    // e.g. "untextured: …"
+  recon::Measurements measurements;  // valid when ok
+  double iou_front = 0;              // model vs input silhouette, torso, head and arms
+  double iou_side = 0;
+  double seconds = 0;
+};
+
+struct ReconstructOptions {
+  recon::ReconOptions recon;
+  bool previews = true;
+};
+
+// Never throws for a bad scan: the report names the step and the reason.
+ScanReport reconstructScan(const std::filesystem::path& dir,
+                           const std::map<std::string, camera::Camera>& cameras,
+                           const ReconstructOptions& options);
+
+}  // namespace bodybooth::pipeline

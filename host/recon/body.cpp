@@ -1,0 +1,280 @@
+#include "host/recon/body.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace bodybooth::recon {
+namespace {
+
+using camera::Camera;
+
+Vec2 joint(const ViewInput& view, const char* view_name, const std::string& name) {
+  const auto it = view.joints.find(name);
+  if (it == view.joints.end()) {
+    throw ReconError(std::string(view_name) + " view: no joint \"" + name + "\"");
+  }
+  if (!it->second.allFinite()) {
+    throw ReconError(std::string(view_name) + " view: joint \"" + name + "\" is not finite");
+  }
+  return it->second;
+}
+
+Vec3 centreOf(const Slice& s) {
+  return 0.25 * (s.corners[0] + s.corners[1] + s.corners[2] + s.corners[3]);
+}
+
+std::optional<Vec3> onPlane(const Camera& cam, const Vec2& pixel, const geom::Plane& plane) {
+  const Camera::Ray r = cam.ray(pixel);
+  const auto hit = geom::intersectLinePlane(plane, r.origin, r.at(1.0));
+  if (!hit || hit->u <= 0)
+    return std::nullopt;
+  return hit->point;
+}
+
+std::optional<Vec3> triangulate(const Camera& a, const Vec2& pa, const Camera& b, const Vec2& pb) {
+  const Camera::Ray ra = a.ray(pa);
+  const Camera::Ray rb = b.ray(pb);
+  const auto c = geom::closestPoints(ra.origin, ra.at(1.0), rb.origin, rb.at(1.0));
+  if (!c)
+    return std::nullopt;
+  return c->midpoint();
+}
+
+// The arm alone: along the upper arm, what lies below the armpit belongs to the torso's
+// side, not to the arm (the arm's own run ends at the armpit in a T-pose).
+cv::Mat armOnly(const cv::Mat& mask, const Vec2& shoulder, const Vec2& elbow, const Vec2& armpit) {
+  cv::Mat out = mask.clone();
+  const int x0 = static_cast<int>(std::lround(std::min(shoulder.x(), elbow.x())));
+  const int x1 = static_cast<int>(std::lround(std::max(shoulder.x(), elbow.x())));
+  const int y0 = std::max(0, static_cast<int>(std::floor(armpit.y())) + 1);
+  if (y0 < out.rows && x1 >= x0) {
+    const cv::Rect below(std::max(0, x0), y0, std::min(out.cols - 1, x1) - std::max(0, x0) + 1,
+                         out.rows - y0);
+    if (below.width > 0)
+      out(below).setTo(0);
+  }
+  return out;
+}
+
+}  // namespace
+
+void ReconOptions::check() const {
+  section.check();
+  if (!(row_step_px > 0 && row_step_px <= 20)) {
+    throw std::invalid_argument("recon options: row_step_px = " + std::to_string(row_step_px) +
+                                " is outside (0, 20]");
+  }
+  if (!(column_step_px > 0 && column_step_px <= 20)) {
+    throw std::invalid_argument("recon options: column_step_px = " +
+                                std::to_string(column_step_px) + " is outside (0, 20]");
+  }
+  if (smooth_radius < 0 || smooth_radius > 10) {
+    throw std::invalid_argument("recon options: smooth_radius = " + std::to_string(smooth_radius) +
+                                " is outside [0, 10]");
+  }
+}
+
+Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& side,
+                     const ReconOptions& options) {
+  options.check();
+  auto checkMask = [](const ViewInput& v, const Camera& cam, const char* name) {
+    if (v.mask.empty() || v.mask.type() != CV_8UC1) {
+      throw ReconError(std::string(name) + " view: no 8-bit silhouette mask");
+    }
+    if (v.mask.cols != cam.width || v.mask.rows != cam.height) {
+      throw ReconError(std::string(name) + " view: the mask is " + std::to_string(v.mask.cols) +
+                       "×" + std::to_string(v.mask.rows) + " but the " + cam.name +
+                       " camera was calibrated at " + std::to_string(cam.width) + "×" +
+                       std::to_string(cam.height));
+    }
+  };
+  checkMask(in.front, front, "front");
+  checkMask(in.side, side, "side");
+  checkMask(in.arms_side, front, "arms-side");
+
+  const Vec2 head_top = joint(in.front, "front", "head_top");
+  const Vec2 skullbase = joint(in.front, "front", "skullbase");
+  const Vec2 l_armpit = joint(in.front, "front", "l_armpit");
+  const Vec2 r_armpit = joint(in.front, "front", "r_armpit");
+  if (!in.front.cut_row) {
+    throw ReconError("front view: no cut line (the top of the leg gap)");
+  }
+  Body body;
+
+  // The standing spot on the body axis: the skull base, triangulated when the side view
+  // has it, else the world origin (the cube's standing spot).
+  Vec3 axis_point = Vec3::Zero();
+  const auto side_skull = in.side.joints.find("skullbase");
+  const auto side_top = in.side.joints.find("head_top");
+  if (side_skull != in.side.joints.end()) {
+    if (const auto p = triangulate(front, skullbase, side, side_skull->second))
+      axis_point = *p;
+  }
+
+  // Torso and head (§6.2).
+  HorizontalSlicing torso;
+  torso.front = &front;
+  torso.side = &side;
+  torso.front_mask = &in.front.mask;
+  torso.side_mask = &in.side.mask;
+  torso.first_row = skullbase.y();
+  torso.last_row = *in.front.cut_row - 2.0;  // the cut row itself already shows the leg gap
+  torso.step_px = options.row_step_px;
+  torso.centre_column = skullbase.x();
+  torso.clip_columns =
+      std::pair{std::min(l_armpit.x(), r_armpit.x()), std::max(l_armpit.x(), r_armpit.x())};
+  torso.clip_until_row = std::max(l_armpit.y(), r_armpit.y()) + 0.5;
+  torso.correction = options.correction;
+  torso.axis_point = axis_point;
+  if (torso.last_row - torso.first_row < 10) {
+    throw ReconError("torso: the cut line is not below the skull base");
+  }
+  try {
+    body.torso = sliceHorizontally(torso, options.section, options.section.torso_exponent, "torso");
+    smoothSlices(body.torso, options.smooth_radius, options.section,
+                 options.section.torso_exponent);
+  } catch (const SliceError& e) {
+    throw ReconError(e.what());
+  }
+  HorizontalSlicing head = torso;
+  head.first_row = head_top.y() + 1.0;  // the top pixel row is a point, not a slice
+  head.last_row = skullbase.y();
+  head.centre_column = 0.5 * (head_top.x() + skullbase.x());
+  head.clip_columns.reset();
+  std::vector<Slice> head_slices;
+  try {
+    head_slices = sliceHorizontally(head, options.section, options.section.torso_exponent, "head");
+    smoothSlices(head_slices, options.smooth_radius, options.section,
+                 options.section.torso_exponent);
+  } catch (const SliceError& e) {
+    throw ReconError(e.what());
+  }
+
+  // Mid-plane (§6.3.2) from the torso slice nearest the shoulder joints.
+  const Vec2 l_shoulder = joint(in.front, "front", "l_shoulder");
+  const Vec2 r_shoulder = joint(in.front, "front", "r_shoulder");
+  const double shoulder_row = 0.5 * (l_shoulder.y() + r_shoulder.y());
+  const Slice& ref =
+      *std::min_element(body.torso.begin(), body.torso.end(), [&](const Slice& a, const Slice& b) {
+        return std::abs(a.image_coord - shoulder_row) < std::abs(b.image_coord - shoulder_row);
+      });
+  const Vec3 v1 = 0.5 * (ref.corners[1] + ref.corners[2] - ref.corners[0] - ref.corners[3]);
+  const Vec3 v2 = 0.5 * (ref.corners[2] + ref.corners[3] - ref.corners[0] - ref.corners[1]);
+  Vec3 up = v1.cross(v2);  // n' (6.3.3)
+  if (up.z() < 0)
+    up = -up;
+  Vec3 forward = up.cross(v1);  // n (6.3.4)
+  const Vec3 ref_centre = centreOf(ref);
+  if (forward.dot(front.centre() - ref_centre) < 0)
+    forward = -forward;
+  if (up.norm() < 1e-9 || forward.norm() < 1e-9) {
+    throw ReconError("integration: the slice at the shoulders is degenerate");
+  }
+  body.mid_plane = geom::Plane::fromPointNormal(ref_centre, forward);
+  body.frame.col(0) = up.cross(forward).normalized();
+  body.frame.col(1) = up.normalized();
+  body.frame.col(2) = forward.normalized();
+
+  // 3D joints: head top and skull base triangulated from both views, the arm joints on the
+  // mid-plane (§6.4).
+  auto onMid = [&](const std::string& name) {
+    const auto p = onPlane(front, joint(in.front, "front", name), body.mid_plane);
+    if (!p)
+      throw ReconError("integration: the ray of " + name + " misses the mid-plane");
+    body.joints[name] = *p;
+  };
+  for (const char* name : {"l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist",
+                           "l_fingertip", "r_fingertip"})
+    onMid(name);
+  if (side_top != in.side.joints.end() && side_skull != in.side.joints.end()) {
+    const auto top = triangulate(front, head_top, side, side_top->second);
+    const auto base = triangulate(front, skullbase, side, side_skull->second);
+    if (!top || !base)
+      throw ReconError("integration: the head's rays from the two cameras are parallel");
+    body.joints["head_top"] = *top;
+    body.joints["skullbase"] = *base;
+  } else {
+    onMid("head_top");
+    onMid("skullbase");
+  }
+
+  // Arms and hands (§6.3).
+  for (const std::string side_name : {"l", "r"}) {
+    const std::string p = side_name + "_";
+    const Vec2 f_root = joint(in.front, "front", p + "shoulder");
+    const Vec2 f_tip = joint(in.front, "front", p + "fingertip");
+    const Vec2 s_root = joint(in.arms_side, "arms-side", p + "shoulder");
+    const Vec2 s_tip = joint(in.arms_side, "arms-side", p + "fingertip");
+    if (std::abs(f_tip.x() - f_root.x()) < 10 || std::abs(s_tip.x() - s_root.x()) < 10) {
+      throw ReconError((side_name == "l" ? "left" : "right") +
+                       std::string(" arm: the arm is not stretched out sideways"));
+    }
+    const cv::Mat front_arm = armOnly(in.front.mask, f_root, joint(in.front, "front", p + "elbow"),
+                                      joint(in.front, "front", p + "armpit"));
+    const cv::Mat side_arm =
+        armOnly(in.arms_side.mask, s_root, joint(in.arms_side, "arms-side", p + "elbow"),
+                joint(in.arms_side, "arms-side", p + "armpit"));
+    VerticalSlicing arm;
+    arm.camera = &front;
+    arm.front_mask = &front_arm;
+    arm.side_mask = &side_arm;
+    arm.front_root = f_root;
+    arm.front_tip = f_tip;
+    arm.side_root = s_root;
+    arm.side_tip = s_tip;
+    arm.step_px = options.column_step_px;
+    arm.mid_plane = body.mid_plane;
+    const double dir = f_tip.x() > f_root.x() ? 1.0 : -1.0;
+    const std::pair<const char*, const char*> pieces[] = {
+        {"upperarm", "shoulder"}, {"forearm", "elbow"}, {"hand", "wrist"}};
+    const std::string ends[] = {p + "shoulder", p + "elbow", p + "wrist", p + "fingertip"};
+    for (int i = 0; i < 3; ++i) {
+      arm.first_column = joint(in.front, "front", ends[i]).x();
+      // The fingertip column itself is a point: the hand's last slice is one inside it.
+      arm.last_column = joint(in.front, "front", ends[i + 1]).x() - (i == 2 ? dir : 0.0);
+      const std::string segment = p + pieces[i].first;
+      try {
+        Part part{segment, p + pieces[i].second,
+                  sliceVertically(arm, options.section, options.section.limb_exponent, segment)};
+        smoothSlices(part.slices, options.smooth_radius, options.section,
+                     options.section.limb_exponent);
+        if (dir < 0)
+          std::reverse(part.slices.begin(), part.slices.end());
+        body.parts.push_back(std::move(part));
+      } catch (const SliceError& e) {
+        throw ReconError(e.what());
+      }
+    }
+  }
+
+  // The torso split at vl5: the waist, the narrowest slice between 56 % and 68 % of the
+  // stature (the anthropometric waist), else the middle of the torso.
+  const double stature = body.joints["head_top"].z();
+  auto girthish = [](const Slice& s) {
+    double len = 0;
+    for (size_t i = 0; i < s.ring.size(); ++i)
+      len += (s.ring[i] - s.ring[(i + 1) % s.ring.size()]).norm();
+    return len;
+  };
+  size_t split = body.torso.size() / 2;
+  double best = 1e9;
+  for (size_t i = 0; i < body.torso.size(); ++i) {
+    const double z = centreOf(body.torso[i]).z();
+    if (z >= 0.56 * stature && z <= 0.68 * stature && girthish(body.torso[i]) < best) {
+      best = girthish(body.torso[i]);
+      split = i;
+    }
+  }
+  split = std::clamp<size_t>(split, 1, body.torso.size() - 2);
+  body.joints["vl5"] = centreOf(body.torso[split]);
+  body.joints["HumanoidRoot"] = centreOf(body.torso.back());
+  Part skull{"skull", "skullbase", std::move(head_slices)};
+  Part l5{"l5", "vl5", {body.torso.begin(), body.torso.begin() + static_cast<long>(split) + 1}};
+  Part pelvis{
+      "pelvis", "HumanoidRoot", {body.torso.begin() + static_cast<long>(split), body.torso.end()}};
+  body.parts.insert(body.parts.begin(), {std::move(skull), std::move(l5), std::move(pelvis)});
+  return body;
+}
+
+}  // namespace bodybooth::recon
