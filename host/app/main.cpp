@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "common/scan/scan_dir.hpp"
@@ -19,17 +18,6 @@
 namespace {
 namespace fs = std::filesystem;
 using namespace bodybooth;
-
-calib::CameraCalibration calibrateOne(const calib::Cube& cube, const std::string& camera,
-                                      const fs::path& image_path) {
-  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-  if (image.empty()) {
-    throw calib::CalibrationError(image_path.string() + ": cannot read it as an image");
-  }
-  const auto detected = calib::detectMarks(image, calib::MarkOptions{}, image_path.string());
-  const auto marks = calib::identifyMarks(detected, cube, camera, image_path.string());
-  return calib::calibrateCamera(camera, marks, image.size());
-}
 
 void report(const calib::CameraCalibration& c) {
   double worst = 0;
@@ -142,8 +130,8 @@ int main(int argc, char** argv) {
     if (*calibrate) {
       const calib::Cube cube = calib::loadCube(cube_path);
       std::vector<calib::CameraCalibration> cameras;
-      cameras.push_back(calibrateOne(cube, "front", front));
-      cameras.push_back(calibrateOne(cube, "side", side));
+      cameras.push_back(calib::calibrateFromImage(cube, "front", front));
+      cameras.push_back(calib::calibrateFromImage(cube, "side", side));
       for (const auto& c : cameras)
         report(c);
       scan::writeFileAtomic(out, calib::camerasJson(cameras));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace bodybooth::calib {
 namespace {
@@ -211,6 +212,17 @@ CameraCalibration calibrateCamera(const std::string& camera,
   cal.opencv_centre_world = -check.r.transpose() * check.t;
   cal.opencv_rms_px = check.rms;
   return cal;
+}
+
+CameraCalibration calibrateFromImage(const Cube& cube, const std::string& camera,
+                                     const std::filesystem::path& image_path) {
+  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+  if (image.empty()) {
+    throw CalibrationError(image_path.string() + ": cannot read it as an image");
+  }
+  const auto detected = detectMarks(image, MarkOptions{}, image_path.string());
+  const auto marks = identifyMarks(detected, cube, camera, image_path.string());
+  return calibrateCamera(camera, marks, image.size());
 }
 
 std::string camerasJson(const std::vector<CameraCalibration>& cameras) {

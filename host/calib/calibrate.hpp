@@ -7,10 +7,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <opencv2/core/types.hpp>
 #include <string>
 #include <vector>
 
+#include "host/calib/cube.hpp"
 #include "host/calib/marks.hpp"
 
 namespace bodybooth::calib {
@@ -54,6 +56,10 @@ struct CameraCalibration {
 
 CameraCalibration calibrateCamera(const std::string& camera,
                                   const std::vector<IdentifiedMark>& marks, cv::Size image_size);
+
+// Detects, identifies and calibrates from one image of the cube; errors name the image.
+CameraCalibration calibrateFromImage(const Cube& cube, const std::string& camera,
+                                     const std::filesystem::path& image_path);
 
 // The camera file: schema "bodybooth.cameras/1", per camera K, distortion, R, t, P, image
 // size, centre, per-mark residuals and RMS, and the cross-check.

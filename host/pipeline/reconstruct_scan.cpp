@@ -76,6 +76,13 @@ ScanReport reconstructScan(const fs::path& dir,
     scan::writePng(dir / file, image);
     report.written.push_back(file);
   };
+  // A failed run must not leave an earlier run's model behind looking current.
+  for (const char* old :
+       {"model.wrl", "measurements.json", "preview_model_front.png", "preview_model_side.png",
+        "preview_iou_front.png", "preview_iou_side.png"}) {
+    std::error_code ignored;
+    fs::remove(dir / old, ignored);
+  }
   try {
     scan::Manifest manifest;
     try {

@@ -31,7 +31,8 @@ struct ReconstructOptions {
   bool previews = true;
 };
 
-// Never throws for a bad scan: the report names the step and the reason.
+// Never throws for a bad scan: the report names the step and the reason. Outputs of an
+// earlier run are removed first, so that a failure never leaves a stale model behind.
 ScanReport reconstructScan(const std::filesystem::path& dir,
                            const std::map<std::string, camera::Camera>& cameras,
                            const ReconstructOptions& options);

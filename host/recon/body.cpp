@@ -122,9 +122,10 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   torso.last_row = *in.front.cut_row - 2.0;  // the cut row itself already shows the leg gap
   torso.step_px = options.row_step_px;
   torso.centre_column = skullbase.x();
-  torso.clip_columns =
-      std::pair{std::min(l_armpit.x(), r_armpit.x()), std::max(l_armpit.x(), r_armpit.x())};
-  torso.clip_until_row = std::max(l_armpit.y(), r_armpit.y()) + 0.5;
+  const Vec2& image_left = l_armpit.x() < r_armpit.x() ? l_armpit : r_armpit;
+  const Vec2& image_right = l_armpit.x() < r_armpit.x() ? r_armpit : l_armpit;
+  torso.clip_left = HorizontalSlicing::Clip{image_left.x(), image_left.y() + 0.5};
+  torso.clip_right = HorizontalSlicing::Clip{image_right.x(), image_right.y() + 0.5};
   torso.correction = options.correction;
   torso.axis_point = axis_point;
   if (torso.last_row - torso.first_row < 10) {
@@ -141,7 +142,8 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   head.first_row = head_top.y() + 1.0;  // the top pixel row is a point, not a slice
   head.last_row = skullbase.y();
   head.centre_column = 0.5 * (head_top.x() + skullbase.x());
-  head.clip_columns.reset();
+  head.clip_left.reset();
+  head.clip_right.reset();
   std::vector<Slice> head_slices;
   try {
     head_slices = sliceHorizontally(head, options.section, options.section.torso_exponent, "head");

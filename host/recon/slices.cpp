@@ -215,10 +215,10 @@ std::vector<Slice> sliceHorizontally(const HorizontalSlicing& in, const SectionO
       fail("the front silhouette is empty at the body's centre column");
       continue;
     }
-    if (in.clip_columns && row < in.clip_until_row) {
-      edges->first = std::max(edges->first, in.clip_columns->first);
-      edges->second = std::min(edges->second, in.clip_columns->second);
-    }
+    if (in.clip_left && row < in.clip_left->until_row)
+      edges->first = std::max(edges->first, in.clip_left->column);
+    if (in.clip_right && row < in.clip_right->until_row)
+      edges->second = std::min(edges->second, in.clip_right->column);
     if (edges->second - edges->first < 2) {
       fail("the front slice is narrower than 2 px");
       continue;

@@ -54,14 +54,18 @@ struct HorizontalSlicing {
   double last_row = 0;
   double step_px = 1.0;
   double centre_column = 0;  // a front-view column inside the part on every row
-  // Torso at the armpits: above `clip_until_row` the row is cut at these columns, so that
-  // the T-pose arms are not taken for the chest.
-  std::optional<std::pair<double, double>> clip_columns;
-  double clip_until_row = 0;
-  bool correction = true;  // the correction function of §6.2.2
-  Vec3 axis_point;         // a world point on the body axis (the standing spot)
-  double search_m = 0.7;   // epipolar search: this far before and behind the axis point
-  double max_gap_px = 12;  // failed slices may leave gaps up to this (front px), no more
+  // Torso at the armpits: rows above an armpit are cut at its column on that side of the
+  // image, so that the T-pose arms are not taken for the chest. Front-view pixels.
+  struct Clip {
+    double column = 0;
+    double until_row = 0;
+  };
+  std::optional<Clip> clip_left;   // the image-left side
+  std::optional<Clip> clip_right;  // the image-right side
+  bool correction = true;          // the correction function of §6.2.2
+  Vec3 axis_point;                 // a world point on the body axis (the standing spot)
+  double search_m = 0.7;           // epipolar search: this far before and behind the axis point
+  double max_gap_px = 12;          // failed slices may leave gaps up to this (front px), no more
 };
 
 // Throws SliceError when more than a few slices fail or a gap is wider than max_gap_px.
