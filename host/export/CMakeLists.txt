@@ -1,3 +1,3 @@
 bodybooth_library(bodybooth_export
-  SOURCES mesh.cpp vrml.cpp preview.cpp
-  DEPS bodybooth_recon bodybooth_camera bodybooth::opencv Eigen3::Eigen)
+  SOURCES mesh.cpp vrml.cpp preview.cpp texture.cpp
+  DEPS bodybooth_recon bodybooth_camera bodybooth::opencv opencv_stitching Eigen3::Eigen)

@@ -20,6 +20,8 @@ std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& fram
     mesh.joint = part.joint;
     const int rings = static_cast<int>(part.slices.size());
     const int n = static_cast<int>(part.slices.front().ring.size());
+    mesh.rings = rings;
+    mesh.ring_size = n;
     // n + 1 vertices per ring: the seam is doubled so that u runs 0 … 1 without wrapping.
     for (int i = 0; i < rings; ++i) {
       const auto& ring = part.slices[static_cast<size_t>(i)].ring;

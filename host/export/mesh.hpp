@@ -22,6 +22,11 @@ struct Mesh {
   std::vector<Vec3> normals;               // unit, outwards, one per vertex
   std::vector<Vec2> uv;                    // one per vertex, in [0, 1]²
   std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from outside
+  // The grid: vertex (i, k) of ring i (0 = the part's first slice) and sample k ≤ ring_size
+  // (k = ring_size doubles k = 0 at the seam) is vertices[i (ring_size + 1) + k]; a cap's apex
+  // follows the grid.
+  int rings = 0;
+  int ring_size = 0;
 };
 
 // World → humanoid: p_h = Rᵀ (p − origin) with R = body.frame.

@@ -191,9 +191,13 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       body_text << s << "      translation " << vec(origin) << "\n";
       body_text << s << "      children [\n";
       body_text << s << "        Shape {\n";
-      body_text << s
-                << "          appearance Appearance { material Material { diffuseColor "
-                   "0.80 0.64 0.55 } }\n";
+      body_text << s << "          appearance Appearance {\n";
+      body_text << s << "            material Material { diffuseColor 0.80 0.64 0.55 }\n";
+      if (const auto tex = info.textures.find(seg); tex != info.textures.end()) {
+        body_text << s << "            texture ImageTexture { url " << quoted(tex->second)
+                  << " repeatS FALSE repeatT FALSE }\n";
+      }
+      body_text << s << "          }\n";
       body_text << s << "          geometry IndexedFaceSet {\n";
       body_text << s << "            solid TRUE\n";
       body_text << s << "            ccw TRUE\n";

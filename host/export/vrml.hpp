@@ -6,6 +6,7 @@
 // a Transform at the origin of thesis Table 6.1. Rotating a Joint bends the model there.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,8 +15,9 @@
 namespace bodybooth::exporter {
 
 struct VrmlInfo {
-  std::string title;               // e.g. the scan id
-  std::vector<std::string> notes;  // written into WorldInfo, e.g. "untextured: …"
+  std::string title;                            // e.g. the scan id
+  std::vector<std::string> notes;               // written into WorldInfo, e.g. "untextured: …"
+  std::map<std::string, std::string> textures;  // segment → image file beside the model
 };
 
 std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,

@@ -1,7 +1,9 @@
 #include "host/pipeline/reconstruct_scan.hpp"
 
+#include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/scan/scan_dir.hpp"
@@ -60,6 +62,51 @@ recon::ViewInput loadView(const fs::path& dir, const scan::Manifest& m, scan::Vi
   return in;
 }
 
+// The view's colour image, or an empty Mat when the scan withholds it.
+cv::Mat loadColour(const fs::path& dir, const scan::Manifest& m, scan::ViewId id,
+                   const recon::ViewInput& view) {
+  const std::string& file = m.views.at(id).colour;
+  if (file.empty())
+    return {};
+  cv::Mat colour = cv::imread((dir / file).string(), cv::IMREAD_COLOR);
+  if (colour.empty()) {
+    throw StepFailure("reading the scan: " + (dir / file).string() + " cannot be read as an image");
+  }
+  if (colour.size() != view.mask.size()) {
+    throw StepFailure("reading the scan: " + file + " is not the size of its mask");
+  }
+  return colour;
+}
+
+// Where the T-pose arm is in the arms-side view: turned 90° about the shoulder–fingertip
+// axis (palms down → palms forward) and moved to the arms-side fingertip on the mid-plane.
+Eigen::Affine3d armsSidePose(const recon::Body& body, const camera::Camera& front,
+                             const recon::ViewInput& arms_side, const std::string& side) {
+  const Eigen::Vector3d shoulder = body.joints.at(side + "_shoulder");
+  const Eigen::Vector3d tip = body.joints.at(side + "_fingertip");
+  const auto it = arms_side.joints.find(side + "_fingertip");
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  if (it != arms_side.joints.end()) {
+    const camera::Camera::Ray r = front.ray(it->second);
+    if (const auto hit = geom::intersectLinePlane(body.mid_plane, r.origin, r.at(1.0)))
+      shift = hit->point - tip;
+  }
+  const Eigen::AngleAxisd turn(-std::numbers::pi / 2, body.frame.col(0));
+  return Eigen::Translation3d(shift + shoulder) * turn * Eigen::Translation3d(-shoulder);
+}
+
+// Reflection across the arm's horizontal plane: the plane through the shoulder–fingertip
+// axis that contains the mid-plane's normal.
+Eigen::Affine3d armMirror(const recon::Body& body, const std::string& side) {
+  const Eigen::Vector3d s = body.joints.at(side + "_shoulder");
+  const Eigen::Vector3d d = (body.joints.at(side + "_fingertip") - s).normalized();
+  const Eigen::Vector3d n = d.cross(body.mid_plane.n).normalized();
+  Eigen::Affine3d m = Eigen::Affine3d::Identity();
+  m.linear() = Eigen::Matrix3d::Identity() - 2 * n * n.transpose();
+  m.translation() = 2 * n.dot(s) * n;
+  return m;
+}
+
 }  // namespace
 
 ScanReport reconstructScan(const fs::path& dir,
@@ -83,6 +130,14 @@ ScanReport reconstructScan(const fs::path& dir,
     std::error_code ignored;
     fs::remove(dir / old, ignored);
   }
+  std::error_code listing;
+  for (const auto& entry : fs::directory_iterator(dir, listing)) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with("texture_") && name.ends_with(".png")) {
+      std::error_code ignored;
+      fs::remove(entry.path(), ignored);
+    }
+  }
   try {
     scan::Manifest manifest;
     try {
@@ -96,11 +151,26 @@ ScanReport reconstructScan(const fs::path& dir,
     input.front = loadView(dir, manifest, scan::ViewId::Front, front);
     input.side = loadView(dir, manifest, scan::ViewId::Side, side);
     input.arms_side = loadView(dir, manifest, scan::ViewId::ArmsSide, front);
-    const bool has_colour = !manifest.views.at(scan::ViewId::Front).colour.empty() &&
-                            !manifest.views.at(scan::ViewId::Side).colour.empty();
-    report.notes.push_back(has_colour
-                               ? "untextured: texture mapping (thesis §6.5) is not implemented yet"
-                               : "untextured: the scan carries no colour images (privacy setting)");
+    exporter::TextureInput texture_in;
+    if (options.textured) {
+      texture_in.front = {loadColour(dir, manifest, scan::ViewId::Front, input.front),
+                          input.front.mask, &front};
+      texture_in.side = {loadColour(dir, manifest, scan::ViewId::Side, input.side), input.side.mask,
+                         &side};
+      texture_in.arms_side = {loadColour(dir, manifest, scan::ViewId::ArmsSide, input.arms_side),
+                              input.arms_side.mask, &front};
+    }
+    const bool textured = !texture_in.front.colour.empty() && !texture_in.side.colour.empty() &&
+                          !texture_in.arms_side.colour.empty();
+    if (!options.textured) {
+      report.notes.push_back("untextured: texture mapping was switched off");
+    } else if (!textured) {
+      report.notes.push_back("untextured: the scan carries no colour images (privacy setting)");
+    } else {
+      report.notes.push_back(
+          "textured: front and side views (torso, head) and front and arms-side views (arms, "
+          "hands), fused by multi-band blending");
+    }
 
     recon::Body body;
     try {
@@ -115,7 +185,29 @@ ScanReport reconstructScan(const fs::path& dir,
     } catch (const recon::ReconError& e) {
       throw StepFailure(e.what());
     }
-    write("model.wrl", exporter::writeVrml(body, meshes, frame, {manifest.scan_id, report.notes}));
+    exporter::VrmlInfo info{manifest.scan_id, report.notes, {}};
+    if (textured) {
+      for (const std::string arm : {"l", "r"}) {
+        texture_in.arms_side_pose[arm] = armsSidePose(body, front, input.arms_side, arm);
+        texture_in.arm_mirror[arm] = armMirror(body, arm);
+      }
+      // Reflections in the humanoid frame: x → −x (sagittal), z → 2 z₀ − z (the mid-plane).
+      const double z0 = frame.toHumanoid(body.mid_plane.d * body.mid_plane.n).z();
+      Eigen::Affine3d sagittal = Eigen::Affine3d::Identity(), coronal = sagittal;
+      sagittal.linear() = Eigen::Vector3d(-1, 1, 1).asDiagonal();
+      coronal.linear() = Eigen::Vector3d(1, 1, -1).asDiagonal();
+      coronal.translation() = Eigen::Vector3d(0, 0, 2 * z0);
+      const Eigen::Affine3d to_h =
+          Eigen::Affine3d(frame.r.transpose()) * Eigen::Translation3d(-frame.origin);
+      texture_in.sagittal_mirror = to_h.inverse() * sagittal * to_h;
+      texture_in.coronal_mirror = to_h.inverse() * coronal * to_h;
+      for (const auto& t : exporter::textureMeshes(meshes, frame, texture_in, options.texture)) {
+        const std::string file = "texture_" + t.segment + ".png";
+        writeImage(file, t.image);
+        info.textures[t.segment] = file;
+      }
+    }
+    write("model.wrl", exporter::writeVrml(body, meshes, frame, info));
     try {
       report.measurements = recon::measure(body);
     } catch (const recon::ReconError& e) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/camera/camera.hpp"
+#include "host/export/texture.hpp"
 #include "host/recon/body.hpp"
 #include "host/recon/measure.hpp"
 
@@ -28,6 +29,8 @@ struct ScanReport {
 
 struct ReconstructOptions {
   recon::ReconOptions recon;
+  exporter::TextureOptions texture;
+  bool textured = true;  // texture-map when the scan carries colour images
   bool previews = true;
 };
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
 #include "appliance/pipeline/process_capture.hpp"
@@ -65,6 +67,29 @@ class BadScanTest : public ::testing::Test {
 TEST_F(BadScanTest, TheGoodScanWorks) {
   const ScanReport r = reconstructScan(root_ / "good", cameras_, {});
   EXPECT_TRUE(r.ok) << r.error;
+}
+
+TEST_F(BadScanTest, WithoutColourImagesTheModelIsUntexturedAndSaysSo) {
+  const fs::path dir = root_ / "private";
+  fs::remove_all(dir);
+  fs::copy(root_ / "good", dir);
+  scan::Manifest m = scan::readManifest(dir);
+  for (auto& [id, view] : m.views) {
+    if (!view.colour.empty())
+      fs::remove(dir / view.colour);
+    view.colour.clear();
+  }
+  scan::writeManifest(dir, m);
+  const ScanReport r = reconstructScan(dir, cameras_, {});
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_EQ(r.notes[0], "untextured: the scan carries no colour images (privacy setting)");
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_FALSE(entry.path().filename().string().starts_with("texture_")) << entry.path();
+  std::ifstream wrl(dir / "model.wrl");
+  const std::string text((std::istreambuf_iterator<char>(wrl)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find("ImageTexture"), std::string::npos);
+  EXPECT_NE(text.find("untextured: the scan carries no colour images"), std::string::npos);
 }
 
 TEST_F(BadScanTest, MissingView) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
 #include <tuple>
 
 #include "appliance/pipeline/process_capture.hpp"
@@ -95,6 +96,40 @@ TEST_P(SyntheticReconstructTest, LengthsGirthsAndJointsOfAnUnseenPerson) {
   EXPECT_LT(joint_errors[4], 15.0);
   EXPECT_GE(r.iou_front, 0.95);
   EXPECT_GE(r.iou_side, 0.95);
+
+  // Texture: the torso's and forearms' textures carry the colours the front camera sees
+  // there (shirt and skin, as lit), not the curtain's.
+  const cv::Mat front_image = cv::imread((root / "capture/images/tpose_front.jpg").string());
+  const auto& fj = renders.at("front").joints;
+  auto boxMean = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const cv::Rect box(cv::Point(static_cast<int>(std::min(a.x(), b.x())),
+                                 static_cast<int>(std::min(a.y(), b.y()))),
+                       cv::Point(static_cast<int>(std::max(a.x(), b.x())),
+                                 static_cast<int>(std::max(a.y(), b.y()))));
+    return cv::mean(front_image(box));
+  };
+  const Eigen::Vector2d chest_a =
+      0.5 * (fj.at("r_shoulder") + fj.at("skullbase")) + Eigen::Vector2d(0, 40);
+  const Eigen::Vector2d chest_b =
+      0.5 * (fj.at("l_shoulder") + fj.at("skullbase")) + Eigen::Vector2d(0, 120);
+  for (const auto& [segment, expected] :
+       {std::pair{std::string("l5"), boxMean(chest_a, chest_b)},
+        std::pair{
+            std::string("l_forearm"),
+            boxMean(0.7 * fj.at("l_elbow") + 0.3 * fj.at("l_wrist") - Eigen::Vector2d(0, 3),
+                    0.3 * fj.at("l_elbow") + 0.7 * fj.at("l_wrist") + Eigen::Vector2d(0, 3))}}) {
+    const cv::Mat tex = cv::imread((root / "scan" / ("texture_" + segment + ".png")).string());
+    ASSERT_FALSE(tex.empty()) << segment;
+    // The whole patch: the unseen back takes the colours seen around it.
+    const cv::Scalar got_front = cv::mean(tex);
+    double worst = 0;
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::abs(got_front[c] - expected[c]));
+    std::printf("  texture %s: mean BGR %.0f %.0f %.0f, front image there %.0f %.0f %.0f\n",
+                segment.c_str(), got_front[0], got_front[1], got_front[2], expected[0], expected[1],
+                expected[2]);
+    EXPECT_LT(worst, 20.0) << segment;
+  }
 
   // The same scan with the exact 2D arm joints: what is left is the host's own error.
   scan::Manifest exact = scan::readManifest(root / "scan");
