@@ -150,8 +150,8 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     }
     outcomes[v].silhouette = std::move(sil.silhouette);
     if (options.keep_colour) {
-      record.colour = std::string(scan::viewName(v)) + "_colour.png";
-      scan::writePng(out_dir / record.colour, image);
+      record.colour = std::string(scan::viewName(v)) + "_colour.jpg";
+      scan::writeJpeg(out_dir / record.colour, image);
     }
   }
 

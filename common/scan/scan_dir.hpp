@@ -21,6 +21,9 @@ Manifest readManifest(const std::filesystem::path& scan_dir);
 
 // Writes an 8-bit image as PNG atomically (masks: 0 = background, 255 = subject).
 void writePng(const std::filesystem::path& path, const cv::Mat& image);
+// Writes an 8-bit BGR image as JPEG atomically (colour images for texture mapping: a fifth
+// of a PNG's size, decoded 5× faster, and the camera's own noise is far above quality 95's).
+void writeJpeg(const std::filesystem::path& path, const cv::Mat& image, int quality = 95);
 // Reads a view's mask and checks it: present, 8-bit, one channel, only 0 and 255, and the
 // size the manifest states. Throws ScanFormatError naming the view and the file.
 cv::Mat readMask(const std::filesystem::path& scan_dir, ViewId view, const View& record);

@@ -54,9 +54,26 @@ std::vector<Projected> project(const std::vector<Mesh>& meshes, const HumanoidFr
 
 cv::Mat modelSilhouette(const std::vector<Mesh>& meshes, const HumanoidFrame& frame,
                         const camera::Camera& cam) {
+  // Each band between two neighbouring rings of a tube of convex cross-sections projects
+  // inside the convex hull of the two rings' images; the union of the hulls is the
+  // silhouette (caps included: the apex joins its ring's hull).
   cv::Mat mask(cam.height, cam.width, CV_8UC1, cv::Scalar(0));
-  for (const Projected& p : project(meshes, frame, cam))
-    cv::fillConvexPoly(mask, p.pts.data(), 3, cv::Scalar(255), cv::LINE_8, kShift);
+  std::vector<cv::Point> points, hull;
+  for (const Mesh& m : meshes) {
+    const int w = m.ring_size + 1;
+    std::vector<cv::Point> pix(m.vertices.size());
+    for (size_t i = 0; i < m.vertices.size(); ++i)
+      pix[i] = fixedPoint(cam.project(frame.toWorld(m.vertices[i])));
+    const bool has_apex = m.vertices.size() > static_cast<size_t>(m.rings * w);
+    for (int i = 0; i + 1 < m.rings; ++i) {
+      points.assign(pix.begin() + i * w, pix.begin() + (i + 2) * w);
+      const bool first = i == 0, last = i + 2 == m.rings;
+      if (has_apex && (first || last))
+        points.push_back(pix.back());
+      cv::convexHull(points, hull);
+      cv::fillConvexPoly(mask, hull, cv::Scalar(255), cv::LINE_8, kShift);
+    }
+  }
   return mask;
 }
 
@@ -68,7 +85,7 @@ cv::Mat renderModel(const std::vector<Mesh>& meshes, const HumanoidFrame& frame,
   cv::Mat image(cam.height, cam.width, CV_8UC3, cv::Scalar(0, 0, 0));
   for (const Projected& p : tris) {
     const double g = 40 + 200 * p.shade;
-    cv::fillConvexPoly(image, p.pts.data(), 3, cv::Scalar(0.85 * g, 0.92 * g, g), cv::LINE_AA,
+    cv::fillConvexPoly(image, p.pts.data(), 3, cv::Scalar(0.85 * g, 0.92 * g, g), cv::LINE_8,
                        kShift);
   }
   return image;

@@ -41,10 +41,10 @@ cv::Mat innerMask(const TextureView& v) {
 }  // namespace
 
 void TextureOptions::check() const {
-  if (width_px < 8 || width_px > 4096)
-    throw std::invalid_argument("texture options: width_px must be in [8, 4096]");
-  if (max_height_px < 8 || max_height_px > 8192)
-    throw std::invalid_argument("texture options: max_height_px must be in [8, 8192]");
+  if (!(texel_mm == 0 || (texel_mm >= 0.5 && texel_mm <= 50)))
+    throw std::invalid_argument("texture options: texel_mm must be 0 (automatic) or in [0.5, 50]");
+  if (max_px < 8 || max_px > 8192)
+    throw std::invalid_argument("texture options: max_px must be in [8, 8192]");
   if (bands < 1 || bands > 8)
     throw std::invalid_argument("texture options: bands must be in [1, 8]");
 }
@@ -56,6 +56,11 @@ std::vector<SegmentTexture> textureMeshes(const std::vector<Mesh>& meshes,
   const cv::Mat inner_front = innerMask(in.front);
   const cv::Mat inner_side = innerMask(in.side);
   const cv::Mat inner_arms = innerMask(in.arms_side);
+  // The front camera's pixel footprint at the humanoid root.
+  const Vec3 root = frame.toWorld(Vec3(0, 1.0, 0));
+  const double texel_m = options.texel_mm > 0
+                             ? options.texel_mm / 1000
+                             : in.front.camera->depth(root) / in.front.camera->k(0, 0);
   std::vector<SegmentTexture> out;
   for (const Mesh& m : meshes) {
     const bool arm =
@@ -75,10 +80,10 @@ std::vector<SegmentTexture> textureMeshes(const std::vector<Mesh>& meshes,
       length += (vertex(i, 0) - vertex(i - 1, 0)).norm();
     for (int k = 0; k < m.ring_size; ++k)
       around += (vertex(m.rings / 2, k + 1) - vertex(m.rings / 2, k)).norm();
-    const int width = options.width_px;
+    const int width =
+        std::clamp(static_cast<int>(std::lround(around / texel_m)), 8, options.max_px);
     const int height =
-        std::clamp(static_cast<int>(std::lround(width * length / std::max(around, 1e-6))), 8,
-                   options.max_height_px);
+        std::clamp(static_cast<int>(std::lround(length / texel_m)), 8, options.max_px);
     // Candidates: (view, its eroded mask, where the texel's point is for that view).
     struct Candidate {
       const TextureView* view;

@@ -43,8 +43,11 @@ struct TextureInput {
 };
 
 struct TextureOptions {
-  int width_px = 256;  // around each patch
-  int max_height_px = 1024;
+  // Texel size on the body, mm; 0 = the front camera's pixel footprint at the body (what
+  // the cameras resolve: about 3.3 mm at 3.3 m). Each patch's texture is its circumference
+  // by its length in texels, at most max_px either way.
+  double texel_mm = 0;
+  int max_px = 1024;
   int bands = 5;       // multi-band blending levels, 1 … 8
   void check() const;  // throws std::invalid_argument naming the field
 };

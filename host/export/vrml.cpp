@@ -1,6 +1,9 @@
 #include "host/export/vrml.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -8,17 +11,57 @@
 namespace bodybooth::exporter {
 namespace {
 
+// Appends `v` with `decimals` places (no "-0.000"), as a scaled integer: exact rounding
+// to the last place, and several times faster than formatting a double (the big arrays of
+// a model are most of its bytes).
+void append(std::string& out, double v, int decimals) {
+  static constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+  const int64_t scale = kScale[std::clamp(decimals, 0, 6)];
+  const int64_t q = std::llround(v * static_cast<double>(scale));
+  const uint64_t mag = static_cast<uint64_t>(q < 0 ? -q : q);
+  if (q < 0)
+    out += '-';
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, mag / static_cast<uint64_t>(scale));
+  out.append(buf, static_cast<size_t>(r.ptr - buf));
+  if (decimals <= 0)
+    return;
+  out += '.';
+  uint64_t frac = mag % static_cast<uint64_t>(scale);
+  char digits[8];
+  for (int i = decimals - 1; i >= 0; --i) {
+    digits[i] = static_cast<char>('0' + frac % 10);
+    frac /= 10;
+  }
+  out.append(digits, static_cast<size_t>(decimals));
+}
+
 // Locale-independent fixed-point numbers.
 std::string num(double v, int decimals = 5) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  std::string s(buf, r.ptr);
-  if (s == "-0.00000" || s == "-0.0000" || s == "-0.000")
-    s.erase(0, 1);
+  std::string s;
+  append(s, v, decimals);
   return s;
 }
 std::string vec(const Vec3& v) {
   return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
+
+// Vectors of `n` components, `per_line` to a line, each line indented by `indent`.
+template <typename V>
+std::string array(const std::vector<V>& values, int n, int decimals, int per_line,
+                  const std::string& indent) {
+  std::string out;
+  out.reserve(values.size() * static_cast<size_t>(n) * (static_cast<size_t>(decimals) + 4));
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i % static_cast<size_t>(per_line) == 0)
+      out += indent;
+    for (int c = 0; c < n; ++c) {
+      append(out, values[i][c], decimals);
+      out += c + 1 < n ? ' ' : ',';
+    }
+    out += (i + 1) % static_cast<size_t>(per_line) == 0 || i + 1 == values.size() ? '\n' : ' ';
+  }
+  return out;
 }
 
 std::string quoted(const std::string& s) {
@@ -203,21 +246,32 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       body_text << s << "            ccw TRUE\n";
       body_text << s << "            creaseAngle 1.2\n";
       body_text << s << "            coord Coordinate { point [\n";
-      for (const Vec3& p : m.vertices)
-        body_text << s << "              " << vec(p - origin) << ",\n";
+      std::vector<Vec3> local(m.vertices.size());
+      for (size_t i = 0; i < local.size(); ++i)
+        local[i] = m.vertices[i] - origin;
+      // 0.1 mm: far below what two cameras at 3 m resolve.
+      body_text << array(local, 3, 4, 4, s + "              ");
       body_text << s << "            ] }\n";
       body_text << s << "            normal Normal { vector [\n";
-      for (const Vec3& n : m.normals)
-        body_text << s << "              " << vec(n) << ",\n";
+      body_text << array(m.normals, 3, 3, 4, s + "              ");
       body_text << s << "            ] }\n";
       body_text << s << "            normalPerVertex TRUE\n";
       body_text << s << "            texCoord TextureCoordinate { point [\n";
-      for (const Vec2& t : m.uv)
-        body_text << s << "              " << num(t.x()) << " " << num(t.y()) << ",\n";
+      body_text << array(m.uv, 2, 4, 6, s + "              ");
       body_text << s << "            ] }\n";
       body_text << s << "            coordIndex [\n";
-      for (const auto& t : m.triangles)
-        body_text << s << "              " << t[0] << " " << t[1] << " " << t[2] << " -1,\n";
+      std::string indices;
+      indices.reserve(m.triangles.size() * 24);
+      for (size_t i = 0; i < m.triangles.size(); ++i) {
+        if (i % 6 == 0)
+          indices += s + "              ";
+        for (int c = 0; c < 3; ++c) {
+          indices += std::to_string(m.triangles[i][c]);
+          indices += ' ';
+        }
+        indices += (i + 1) % 6 == 0 || i + 1 == m.triangles.size() ? "-1,\n" : "-1, ";
+      }
+      body_text << indices;
       body_text << s << "            ]\n";
       body_text << s << "          }\n";
       body_text << s << "        }\n";

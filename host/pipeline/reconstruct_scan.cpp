@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/scan/scan_dir.hpp"
 #include "host/export/mesh.hpp"
@@ -220,15 +221,25 @@ ScanReport reconstructScan(const fs::path& dir,
     report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask);
     report.iou_side = exporter::silhouetteIoU(side_model, input.side.mask);
     if (options.previews) {
+      // Cropped to the subject (with a margin), so that they open and write fast.
+      auto crop = [](const cv::Mat& model, const cv::Mat& mask) {
+        const cv::Rect box = cv::boundingRect(model) | cv::boundingRect(mask);
+        const cv::Rect padded(box.x - 24, box.y - 48, box.width + 48, box.height + 72);
+        return padded & cv::Rect(0, 0, mask.cols, mask.rows);
+      };
+      const cv::Rect front_box = crop(front_model, input.front.mask);
+      const cv::Rect side_box = crop(side_model, input.side.mask);
       char label[64];
-      writeImage("preview_model_front.png", exporter::renderModel(meshes, frame, front));
-      writeImage("preview_model_side.png", exporter::renderModel(meshes, frame, side));
+      writeImage("preview_model_front.png", exporter::renderModel(meshes, frame, front)(front_box));
+      writeImage("preview_model_side.png", exporter::renderModel(meshes, frame, side)(side_box));
       std::snprintf(label, sizeof label, "front: IoU %.3f", report.iou_front);
-      writeImage("preview_iou_front.png",
-                 exporter::overlaySilhouettes(front_model, input.front.mask, label));
+      writeImage(
+          "preview_iou_front.png",
+          exporter::overlaySilhouettes(front_model(front_box), input.front.mask(front_box), label));
       std::snprintf(label, sizeof label, "side: IoU %.3f", report.iou_side);
-      writeImage("preview_iou_side.png",
-                 exporter::overlaySilhouettes(side_model, input.side.mask, label));
+      writeImage(
+          "preview_iou_side.png",
+          exporter::overlaySilhouettes(side_model(side_box), input.side.mask(side_box), label));
     }
     report.ok = true;
   } catch (const std::exception& e) {

@@ -3,3 +3,9 @@ target_link_libraries(vision_bench PRIVATE bodybooth_pipeline bodybooth_sys benc
                                            bodybooth_warnings)
 target_compile_definitions(vision_bench PRIVATE
   BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+
+add_executable(recon_bench recon_bench.cpp)
+target_link_libraries(recon_bench PRIVATE bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
+                                          bodybooth_sys benchmark::benchmark bodybooth_warnings)
+target_compile_definitions(recon_bench PRIVATE
+  BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
