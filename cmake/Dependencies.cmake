@@ -1,7 +1,7 @@
 # Every third-party dependency in one place, as imported targets.
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d stitching)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d stitching videoio)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)

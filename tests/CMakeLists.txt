@@ -52,8 +52,9 @@ bodybooth_test(host_pipeline_test
           host/pipeline/bad_scan_test.cpp
   DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
        bodybooth_synth nlohmann_json::nlohmann_json)
-bodybooth_test(host_motion_test SOURCES host/motion/arm_chain_test.cpp
-               DEPS bodybooth_motion nlohmann_json::nlohmann_json)
+bodybooth_test(host_motion_test SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp
+               DEPS bodybooth_motion bodybooth_track bodybooth_pipeline
+                    nlohmann_json::nlohmann_json)
 
 # The command-line contract, run as a user would.
 add_test(NAME cli.appliance_process_sample
@@ -93,6 +94,13 @@ add_test(NAME cli.host_reconstruct_no_camera_file
          COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
                  --cameras /nonexistent/cameras.json)
 set_tests_properties(cli.host_reconstruct_no_camera_file PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.host_track_sample
+         COMMAND bodybooth-host track --scan ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
+                 --background ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/background_front.jpg
+                 --video ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
+set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
+                     PASS_REGULAR_EXPRESSION "40 frames tracked")
 add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)

@@ -1,5 +1,6 @@
 // bodybooth-host: the host's command line. `calibrate` calibrates the two booth cameras from
-// one image of the cube each; `reconstruct` turns scan directories into body models.
+// one image of the cube each; `reconstruct` turns scan directories into body models; `track`
+// follows the arm joints through a video.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
 #include "host/calib/calibrate.hpp"
+#include "host/motion/track.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
 
 namespace {
@@ -125,6 +127,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
 
+  motion::TrackRequest track_req;
+  CLI::App* track =
+      app.add_subcommand("track",
+                         "track the arm joints in a video or frame directory (thesis §7.2); writes "
+                         "angles.csv, angles.json and overlay PNGs");
+  track->add_option("--scan", track_req.scan_dir, "the person's scan directory")->required();
+  track->add_option("--background", track_req.background, "the empty booth, front camera")
+      ->required();
+  track->add_option("--video", track_req.video, "a video file or a directory of frames")
+      ->required();
+  track->add_option("--out", track_req.out_dir, "output directory")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*calibrate) {
@@ -136,6 +150,12 @@ int main(int argc, char** argv) {
         report(c);
       scan::writeFileAtomic(out, calib::camerasJson(cameras));
       std::printf("cameras written to %s\n", fs::absolute(out).string().c_str());
+    }
+    if (*track) {
+      const motion::TrackResult r = motion::track(track_req);
+      std::printf("%zu frames tracked, %d of %zu joint readings lost; written to %s\n",
+                  r.frames.size(), r.lost_joints, 6 * r.frames.size(),
+                  fs::absolute(track_req.out_dir).string().c_str());
     }
     if (*reconstruct)
       return reconstructAll(scans, cameras_path, jobs) == 0 ? 0 : 1;

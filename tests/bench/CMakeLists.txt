@@ -9,3 +9,9 @@ target_link_libraries(recon_bench PRIVATE bodybooth_host_pipeline bodybooth_pipe
                                           bodybooth_sys benchmark::benchmark bodybooth_warnings)
 target_compile_definitions(recon_bench PRIVATE
   BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+
+add_executable(track_bench track_bench.cpp)
+target_link_libraries(track_bench PRIVATE bodybooth_vision bodybooth_sys benchmark::benchmark
+                                          bodybooth_warnings)
+target_compile_definitions(track_bench PRIVATE
+  BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")

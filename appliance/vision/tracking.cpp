@@ -1,0 +1,175 @@
+#include "appliance/vision/tracking.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <queue>
+#include <stdexcept>
+
+namespace bodybooth::vision {
+namespace {
+
+// Dijkstra over the 8-connected pixels of `region` from `start`; `cost(p)` scales each
+// step's length. Returns distances (∞ outside) and predecessors (flat indices, −1 = none).
+void minimalPaths(const cv::Mat& region, cv::Point start, const cv::Mat& weight, cv::Mat& dist,
+                  std::vector<int>& pred) {
+  const int w = region.cols, h = region.rows;
+  dist = cv::Mat(h, w, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
+  pred.assign(static_cast<size_t>(w * h), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  dist.at<double>(start) = 0;
+  queue.emplace(0.0, start.y * w + start.x);
+  static const int dx[] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int dy[] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!queue.empty()) {
+    const auto [d, idx] = queue.top();
+    queue.pop();
+    const int x = idx % w, y = idx / w;
+    if (d > dist.at<double>(y, x))
+      continue;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + dx[k], ny = y + dy[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h || region.at<uint8_t>(ny, nx) == 0)
+        continue;
+      const double step =
+          (k < 4 ? 1.0 : std::numbers::sqrt2) * static_cast<double>(weight.at<float>(ny, nx));
+      const double nd = d + step;
+      if (nd < dist.at<double>(ny, nx)) {
+        dist.at<double>(ny, nx) = nd;
+        pred[static_cast<size_t>(ny * w + nx)] = idx;
+        queue.emplace(nd, ny * w + nx);
+      }
+    }
+  }
+}
+
+// The first point along `path` at Euclidean distance `r` from `from`, interpolated between
+// the two path points that bracket it, searching from index `begin`; sets `index`.
+std::optional<Vec2> atDistance(const std::vector<cv::Point>& path, size_t begin, const Vec2& from,
+                               double r, size_t& index) {
+  for (size_t i = std::max<size_t>(begin, 1); i < path.size(); ++i) {
+    const Vec2 a(path[i - 1].x, path[i - 1].y), b(path[i].x, path[i].y);
+    const double da = (a - from).norm(), db = (b - from).norm();
+    if (db >= r && da < r) {
+      const double t = (r - da) / std::max(db - da, 1e-9);
+      index = i;
+      return a + t * (b - a);
+    }
+  }
+  return std::nullopt;
+}
+
+TrackedJoint lost(const std::string& why) {
+  return {JointState::Lost, 0, 0, why};
+}
+
+}  // namespace
+
+void TrackOptions::check() const {
+  if (!(shoulder_margin_px >= 0 && shoulder_margin_px <= 50))
+    throw std::invalid_argument("track options: shoulder_margin_px must be in [0, 50]");
+  if (!(min_hand_fraction > 0 && min_hand_fraction <= 1))
+    throw std::invalid_argument("track options: min_hand_fraction must be in (0, 1]");
+  if (!(max_hand_fraction >= 1 && max_hand_fraction <= 5))
+    throw std::invalid_argument("track options: max_hand_fraction must be in [1, 5]");
+}
+
+double elevationDeg(const Vec2& a, const Vec2& b, int outward) {
+  return std::atan2(-(b.y() - a.y()), outward * (b.x() - a.x())) * 180.0 / std::numbers::pi;
+}
+
+ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOptions& options) {
+  options.check();
+  ArmTrack out;
+  out.shoulder = arm.shoulder;
+  auto loseAll = [&](const std::string& why) {
+    out.shoulder_joint = out.elbow_joint = out.wrist_joint = lost(why);
+    return out;
+  };
+  if (silhouette.empty())
+    return loseAll("no silhouette");
+  const cv::Point shoulder_px(static_cast<int>(std::lround(arm.shoulder.x())),
+                              static_cast<int>(std::lround(arm.shoulder.y())));
+  if (shoulder_px.x < 0 || shoulder_px.y < 0 || shoulder_px.x >= silhouette.cols ||
+      shoulder_px.y >= silhouette.rows || silhouette.at<uint8_t>(shoulder_px) == 0) {
+    return loseAll("the shoulder is outside the silhouette");
+  }
+  // The arm: the piece of the silhouette outwards of the shoulder column that holds the
+  // shoulder, cropped to its box (plus a background border) so that the paths stay small.
+  const int cut = std::clamp(
+      static_cast<int>(std::lround(arm.shoulder.x() - arm.outward * options.shoulder_margin_px)), 0,
+      silhouette.cols - 1);
+  const cv::Rect side = arm.outward > 0
+                            ? cv::Rect(cut, 0, silhouette.cols - cut, silhouette.rows)
+                            : cv::Rect(0, 0, std::max(cut, shoulder_px.x) + 1, silhouette.rows);
+  cv::Mat half = silhouette(side).clone();
+  const cv::Point in_half = shoulder_px - side.tl();
+  half.at<uint8_t>(in_half) = 255;
+  cv::Mat labels, stats, centroids;
+  cv::connectedComponentsWithStats(half, labels, stats, centroids, 8, CV_32S);
+  const int label = labels.at<int>(in_half);
+  const cv::Rect box(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
+                     stats.at<int>(label, cv::CC_STAT_WIDTH),
+                     stats.at<int>(label, cv::CC_STAT_HEIGHT));
+  cv::Mat region(box.height + 2, box.width + 2, CV_8UC1, cv::Scalar(0));
+  cv::Mat(labels(box) == label).copyTo(region(cv::Rect(1, 1, box.width, box.height)));
+  const cv::Point offset = side.tl() + box.tl() - cv::Point(1, 1);
+  const cv::Point start = shoulder_px - offset;
+  cv::Mat dt;
+  cv::distanceTransform(region, dt, cv::DIST_L2, 3);
+  cv::Mat unit(region.size(), CV_32F, cv::Scalar(1.0f)), ridge;
+  cv::divide(1.0, dt + 1.0f, ridge, CV_32F);
+  // The arm's end: the farthest point along the arm (plain geodesic distance) …
+  cv::Mat geodesic, centred;
+  std::vector<int> pred_plain, pred;
+  minimalPaths(region, start, unit, geodesic, pred_plain);
+  cv::Mat finite = geodesic.clone();
+  finite.setTo(-1, geodesic == std::numeric_limits<double>::infinity());
+  double far = 0;
+  cv::Point tip;
+  cv::minMaxLoc(finite, nullptr, &far, nullptr, &tip);
+  const double expected = arm.upper_px + arm.lower_px + arm.hand_px;
+  // … and the ridge path to it.
+  minimalPaths(region, start, ridge, centred, pred);
+  for (int idx = tip.y * region.cols + tip.x; idx >= 0; idx = pred[static_cast<size_t>(idx)])
+    out.skeleton.emplace_back(cv::Point(idx % region.cols, idx / region.cols) + offset);
+  std::reverse(out.skeleton.begin(), out.skeleton.end());
+  tip += offset;
+  const double reach = (Vec2(tip.x, tip.y) - arm.shoulder).norm();
+  const double coverage = std::clamp(far / expected, 0.0, 1.0);
+
+  size_t at = 0;
+  out.elbow = atDistance(out.skeleton, 0, arm.shoulder, arm.upper_px, at);
+  if (!out.elbow) {
+    out.shoulder_joint = out.elbow_joint = out.wrist_joint =
+        lost("the arm's skeleton is shorter than the upper arm");
+    return out;
+  }
+  const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
+  out.shoulder_joint = {JointState::Tracked, upper, coverage, ""};
+  out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
+  if (!out.wrist) {
+    out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
+    return out;
+  }
+  const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
+  out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};
+  const Vec2 end(tip.x, tip.y);
+  const double hand = (end - *out.wrist).norm();
+  if (hand < options.min_hand_fraction * arm.hand_px || reach < arm.upper_px) {
+    out.wrist_joint = lost("the hand is not seen beyond the wrist");
+    return out;
+  }
+  if (hand > options.max_hand_fraction * arm.hand_px) {
+    out.wrist_joint = lost("the hand touches the body: the arm's end is not the fingertip");
+    return out;
+  }
+  out.fingertip = end;
+  const double hand_elevation = elevationDeg(*out.wrist, end, arm.outward);
+  out.wrist_joint = {JointState::Tracked, forearm - hand_elevation,
+                     std::clamp(hand / arm.hand_px, 0.0, 1.0), ""};
+  return out;
+}
+
+}  // namespace bodybooth::vision

@@ -1,0 +1,66 @@
+// Joint tracking in one frame (thesis §7.2.1, §7.2.3): with the shoulders and the arm
+// lengths L_up, L_low and the hand length known from the scan, each arm's elbow lies on its
+// skeleton at L_up from the shoulder, the wrist at L_low from the elbow, and the fingertip
+// at the skeleton's end. The skeleton is the path from the shoulder to the arm's farthest
+// point that keeps to the ridge of the distance transform (a minimal path with cost
+// 1 / (distance to the boundary + 1)), i.e. the medial axis of the arm.
+//
+// Angles (degrees) are those of the frontal plane: upper-arm elevation above the horizontal
+// (hanging = −90), elbow flexion = forearm − upper-arm elevation (0 = straight), wrist
+// bend = forearm − hand elevation (positive = hand turned down); measured outwards for
+// either arm. A joint the frame does not show is "lost", never guessed.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bodybooth::vision {
+
+using Vec2 = Eigen::Vector2d;
+
+struct ArmModel {
+  Vec2 shoulder;        // px, in the frame's resolution
+  double upper_px = 0;  // L_up
+  double lower_px = 0;  // L_low
+  double hand_px = 0;   // wrist to fingertip
+  int outward = 1;      // +1: the arm points to image right (the subject's left), −1: left
+};
+
+struct TrackOptions {
+  // Pixels up to this far inwards of the shoulder column still count as the arm.
+  double shoulder_margin_px = 2.0;
+  // A hand shorter than this fraction of its scan length is not seen: the wrist is lost.
+  double min_hand_fraction = 0.5;
+  // An arm's end farther than this from the wrist (in hand lengths) is not its fingertip:
+  // the hand touches the body or the legs, and the wrist is lost.
+  double max_hand_fraction = 1.4;
+  void check() const;  // throws std::invalid_argument naming the field
+};
+
+enum class JointState { Tracked, Lost };
+
+struct TrackedJoint {
+  JointState state = JointState::Lost;
+  double angle_deg = 0;   // valid when tracked
+  double confidence = 0;  // 0 … 1
+  std::string reason;     // why it is lost
+};
+
+struct ArmTrack {
+  Vec2 shoulder;
+  std::optional<Vec2> elbow, wrist, fingertip;
+  TrackedJoint shoulder_joint, elbow_joint, wrist_joint;  // θS, θE, θW
+  std::vector<cv::Point> skeleton;                        // shoulder → fingertip
+};
+
+// `silhouette`: CV_8U, 255 = subject, in the frame's resolution.
+ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOptions& options);
+
+// Elevation of a → b above the horizontal, degrees, measured towards `outward`.
+double elevationDeg(const Vec2& a, const Vec2& b, int outward);
+
+}  // namespace bodybooth::vision
