@@ -52,9 +52,10 @@ bodybooth_test(host_pipeline_test
           host/pipeline/bad_scan_test.cpp
   DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
        bodybooth_synth nlohmann_json::nlohmann_json)
-bodybooth_test(host_motion_test SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp
-               DEPS bodybooth_motion bodybooth_track bodybooth_pipeline
-                    nlohmann_json::nlohmann_json)
+bodybooth_test(host_motion_test
+  SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
+  DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
+       nlohmann_json::nlohmann_json)
 
 # The command-line contract, run as a user would.
 add_test(NAME cli.appliance_process_sample
@@ -100,7 +101,15 @@ add_test(NAME cli.host_track_sample
                  --video ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
 set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
-                     PASS_REGULAR_EXPRESSION "40 frames tracked")
+                     FIXTURES_SETUP sample_angles PASS_REGULAR_EXPRESSION "40 frames tracked")
+add_test(NAME cli.host_animate_sample
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/animate_sample.sh $<TARGET_FILE:bodybooth-host>
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
+                 ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
+set_tests_properties(cli.host_animate_sample PROPERTIES
+                     FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
 add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)

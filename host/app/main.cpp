@@ -14,6 +14,7 @@
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
 #include "host/calib/calibrate.hpp"
+#include "host/motion/animate.hpp"
 #include "host/motion/track.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
 
@@ -139,6 +140,20 @@ int main(int argc, char** argv) {
       ->required();
   track->add_option("--out", track_req.out_dir, "output directory")->required();
 
+  motion::AnimateRequest anim;
+  CLI::App* animate = app.add_subcommand(
+      "animate",
+      "drive a scan's model by tracked joint angles: an animated VRML97 and, with "
+      "--video, the posed model drawn over every frame");
+  animate->add_option("--scan", anim.scan_dir, "the person's scan directory")->required();
+  animate->add_option("--cameras", anim.cameras, "camera file from `calibrate`")->required();
+  animate->add_option("--angles", anim.angles, "angles.csv from `track`")->required();
+  animate->add_option("--out", anim.out_dir, "output directory")->required();
+  animate->add_option("--video", anim.video, "the video or frame directory the angles came from");
+  animate->add_option("--fps", anim.fps, "frames per second of the animation")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*calibrate) {
@@ -156,6 +171,15 @@ int main(int argc, char** argv) {
       std::printf("%zu frames tracked, %d of %zu joint readings lost; written to %s\n",
                   r.frames.size(), r.lost_joints, 6 * r.frames.size(),
                   fs::absolute(track_req.out_dir).string().c_str());
+    }
+    if (*animate) {
+      const motion::AnimateResult r = motion::animateScan(anim);
+      std::printf("%zu frames animated in %s", r.frames,
+                  fs::absolute(anim.out_dir / "animation.wrl").string().c_str());
+      if (r.overlays > 0)
+        std::printf(", %zu posed overlays in %s", r.overlays,
+                    fs::absolute(anim.out_dir / "posed").string().c_str());
+      std::printf("\n");
     }
     if (*reconstruct)
       return reconstructAll(scans, cameras_path, jobs) == 0 ? 0 : 1;

@@ -13,61 +13,13 @@
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "host/motion/frame_source.hpp"
 
 namespace bodybooth::motion {
 namespace {
 
 namespace fs = std::filesystem;
 using vision::JointState;
-
-// Frames from a directory of images (sorted by name) or from a video file.
-class FrameSource {
- public:
-  explicit FrameSource(const fs::path& path) : path_(path) {
-    if (fs::is_directory(path)) {
-      for (const auto& e : fs::directory_iterator(path)) {
-        std::string ext = e.path().extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-        if (ext == ".jpg" || ext == ".jpeg" || ext == ".png")
-          files_.push_back(e.path());
-      }
-      std::sort(files_.begin(), files_.end());
-      if (files_.empty())
-        throw TrackError(path.string() + ": no .jpg or .png frames in the directory");
-      return;
-    }
-    if (!fs::exists(path))
-      throw TrackError(path.string() + ": no such video file or frame directory");
-    video_.open(path.string());
-    if (!video_.isOpened())
-      throw TrackError(path.string() + ": cannot open it as a video");
-  }
-  // The next frame and its name; false at the end.
-  bool next(cv::Mat& frame, std::string& name) {
-    if (!files_.empty() || !video_.isOpened()) {
-      if (index_ >= files_.size())
-        return false;
-      const fs::path& f = files_[index_++];
-      frame = cv::imread(f.string(), cv::IMREAD_COLOR);
-      if (frame.empty())
-        throw TrackError(f.string() + ": cannot read it as an image");
-      name = f.stem().string();
-      return true;
-    }
-    if (!video_.read(frame) || frame.empty())
-      return false;
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "frame_%05zu", index_++);
-    name = buf;
-    return true;
-  }
-
- private:
-  fs::path path_;
-  std::vector<fs::path> files_;
-  size_t index_ = 0;
-  cv::VideoCapture video_;
-};
 
 const char* kJointNames[3] = {"shoulder", "elbow", "wrist"};
 vision::TrackedJoint& jointOf(vision::ArmTrack& a, int j) {
@@ -140,8 +92,7 @@ cv::Mat overlay(const cv::Mat& frame, const cv::Mat& silhouette, const FrameAngl
 
 }  // namespace
 
-TrackResult track(const TrackRequest& req, const vision::TrackOptions& options) {
-  options.check();
+static TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& options) {
   scan::Manifest m;
   try {
     m = scan::readManifest(req.scan_dir);
@@ -314,6 +265,15 @@ TrackResult track(const TrackRequest& req, const vision::TrackOptions& options) 
     }
   }
   return result;
+}
+
+TrackResult track(const TrackRequest& req, const vision::TrackOptions& options) {
+  options.check();
+  try {
+    return trackFrames(req, options);
+  } catch (const FrameSourceError& e) {
+    throw TrackError(e.what());
+  }
 }
 
 }  // namespace bodybooth::motion

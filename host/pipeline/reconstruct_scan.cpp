@@ -110,6 +110,27 @@ Eigen::Affine3d armMirror(const recon::Body& body, const std::string& side) {
 
 }  // namespace
 
+recon::Body bodyOfScan(const fs::path& dir, const std::map<std::string, camera::Camera>& cameras,
+                       const recon::ReconOptions& options) {
+  scan::Manifest manifest;
+  try {
+    manifest = scan::readManifest(dir);
+  } catch (const std::exception& e) {
+    throw StepFailure(std::string("reading the scan: ") + e.what());
+  }
+  const camera::Camera& front = cameraFor(cameras, "front");
+  const camera::Camera& side = cameraFor(cameras, "side");
+  recon::BodyInput input;
+  input.front = loadView(dir, manifest, scan::ViewId::Front, front);
+  input.side = loadView(dir, manifest, scan::ViewId::Side, side);
+  input.arms_side = loadView(dir, manifest, scan::ViewId::ArmsSide, front);
+  try {
+    return recon::reconstructBody(input, front, side, options);
+  } catch (const recon::ReconError& e) {
+    throw StepFailure(e.what());
+  }
+}
+
 ScanReport reconstructScan(const fs::path& dir,
                            const std::map<std::string, camera::Camera>& cameras,
                            const ReconstructOptions& options) {

@@ -34,6 +34,12 @@ struct ReconstructOptions {
   bool previews = true;
 };
 
+// The body of a scan alone (no files written), for animation and tracking overlays.
+// Throws std::runtime_error with "<step>: <reason>" for a bad scan.
+recon::Body bodyOfScan(const std::filesystem::path& dir,
+                       const std::map<std::string, camera::Camera>& cameras,
+                       const recon::ReconOptions& options);
+
 // Never throws for a bad scan: the report names the step and the reason. Outputs of an
 // earlier run are removed first, so that a failure never leaves a stale model behind.
 ScanReport reconstructScan(const std::filesystem::path& dir,

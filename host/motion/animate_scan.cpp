@@ -1,0 +1,78 @@
+#include <opencv2/imgproc.hpp>
+
+#include "common/camera/camera.hpp"
+#include "common/scan/scan_dir.hpp"
+#include "host/export/preview.hpp"
+#include "host/motion/animate.hpp"
+#include "host/motion/frame_source.hpp"
+#include "host/pipeline/reconstruct_scan.hpp"
+
+namespace bodybooth::motion {
+
+namespace fs = std::filesystem;
+
+AnimateResult animateScan(const AnimateRequest& req) {
+  std::map<std::string, camera::Camera> cameras;
+  recon::Body body;
+  try {
+    cameras = camera::readCameras(req.cameras);
+    body = pipeline::bodyOfScan(req.scan_dir, cameras, {});
+  } catch (const std::exception& e) {
+    throw AnimateError(req.scan_dir.string() + ": " + e.what());
+  }
+  const std::vector<AngleFrame> angles = readAngles(req.angles);
+  const exporter::HumanoidFrame frame = exporter::humanoidFrame(body);
+  const std::vector<exporter::Mesh> meshes = exporter::buildMeshes(body, frame);
+  fs::create_directories(req.out_dir);
+  std::map<std::string, std::string> textures;
+  for (const auto& m : meshes) {
+    const fs::path t = req.scan_dir / ("texture_" + m.segment + ".png");
+    if (fs::exists(t))
+      textures[m.segment] = fs::relative(t, req.out_dir).generic_string();
+  }
+  scan::writeFileAtomic(req.out_dir / "animation.wrl",
+                        writeAnimatedVrml(body, meshes, frame, angles, req.fps, textures,
+                                          req.scan_dir.filename().string()));
+  AnimateResult result{angles.size(), 0};
+  if (req.video.empty())
+    return result;
+
+  // The posed model over each frame: the front camera scaled to the frames' size.
+  try {
+    FrameSource source(req.video);
+    cv::Mat image;
+    std::string name;
+    fs::create_directories(req.out_dir / "posed");
+    AngleFrame last;
+    for (size_t i = 0; source.next(image, name); ++i) {
+      if (i >= angles.size())
+        break;
+      for (size_t arm = 0; arm < 2; ++arm)
+        for (size_t j = 0; j < 3; ++j)
+          if (angles[i].deg[arm][j])
+            last.deg[arm][j] = angles[i].deg[arm][j];
+      camera::Camera cam = cameras.at("front");
+      const double s = static_cast<double>(image.cols) / cam.width;
+      cam.k(0, 0) *= s;
+      cam.k(1, 1) *= s;
+      cam.k(0, 2) = s * (cam.k(0, 2) + 0.5) - 0.5;
+      cam.k(1, 2) = s * (cam.k(1, 2) + 0.5) - 0.5;
+      cam.width = image.cols;
+      cam.height = image.rows;
+      const auto posed = poseMeshes(meshes, body, frame, jointRotations(last));
+      const cv::Mat silhouette = exporter::modelSilhouette(posed, frame, cam);
+      std::vector<std::vector<cv::Point>> outline;
+      cv::findContours(silhouette, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      cv::drawContours(image, outline, -1, cv::Scalar(0, 0, 255), 1);
+      cv::putText(image, angles[i].frame, {8, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  cv::Scalar(255, 255, 255), 1);
+      scan::writePng(req.out_dir / "posed" / (name + ".png"), image);
+      ++result.overlays;
+    }
+  } catch (const FrameSourceError& e) {
+    throw AnimateError(e.what());
+  }
+  return result;
+}
+
+}  // namespace bodybooth::motion

@@ -1,0 +1,50 @@
+#include "host/motion/frame_source.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+
+namespace bodybooth::motion {
+
+namespace fs = std::filesystem;
+
+FrameSource::FrameSource(const fs::path& path) {
+  if (fs::is_directory(path)) {
+    for (const auto& e : fs::directory_iterator(path)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+      if (ext == ".jpg" || ext == ".jpeg" || ext == ".png")
+        files_.push_back(e.path());
+    }
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty())
+      throw FrameSourceError(path.string() + ": no .jpg or .png frames in the directory");
+    return;
+  }
+  if (!fs::exists(path))
+    throw FrameSourceError(path.string() + ": no such video file or frame directory");
+  video_.open(path.string());
+  if (!video_.isOpened())
+    throw FrameSourceError(path.string() + ": cannot open it as a video");
+}
+
+bool FrameSource::next(cv::Mat& frame, std::string& name) {
+  if (!video_.isOpened()) {
+    if (index_ >= files_.size())
+      return false;
+    const fs::path& f = files_[index_++];
+    frame = cv::imread(f.string(), cv::IMREAD_COLOR);
+    if (frame.empty())
+      throw FrameSourceError(f.string() + ": cannot read it as an image");
+    name = f.stem().string();
+    return true;
+  }
+  if (!video_.read(frame) || frame.empty())
+    return false;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%05zu", index_++);
+  name = buf;
+  return true;
+}
+
+}  // namespace bodybooth::motion

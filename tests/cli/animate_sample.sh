@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The sample's tracked angles drive its model: the animated VRML is read by an independent
+# VRML97 reader (view3dscene's tovrmlx3d, which exits 0 even on errors: its stderr must be
+# empty), has one interpolator and two ROUTEs per arm joint, and a posed overlay per frame.
+# Usage: animate_sample.sh BODYBOOTH_HOST SCANDIR CAMERAS ANGLES FRAMES WORKDIR
+set -u
+host=$1 scan=$2 cameras=$3 angles=$4 frames=$5 work=$6
+fail() { echo "FAIL: $*" >&2; exit 1; }
+rm -rf "$work"
+"$host" animate --scan "$scan" --cameras "$cameras" --angles "$angles" --video "$frames" \
+  --out "$work" || fail "animate exited with $?"
+wrl="$work/animation.wrl"
+[ -s "$wrl" ] || fail "no $wrl"
+tovrmlx3d "$wrl" --encoding classic > /dev/null 2> "$work/reader.txt" || fail "tovrmlx3d failed"
+[ ! -s "$work/reader.txt" ] || { cat "$work/reader.txt"; fail "tovrmlx3d complained"; }
+[ "$(grep -c 'OrientationInterpolator {' "$wrl")" -eq 6 ] || fail "not 6 interpolators"
+[ "$(grep -c '^ROUTE ' "$wrl")" -eq 12 ] || fail "not 12 ROUTEs"
+[ "$(ls "$work/posed" | wc -l)" -eq "$(ls "$frames" | wc -l)" ] || fail "not one overlay per frame"
+echo "animation behaves"
