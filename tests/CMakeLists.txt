@@ -41,6 +41,8 @@ bodybooth_test(appliance_pipeline_test
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 
+bodybooth_test(appliance_booth_test SOURCES appliance/booth/session_test.cpp
+               DEPS bodybooth_booth)
 bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
                DEPS bodybooth_calib)
 bodybooth_test(host_recon_test

@@ -1,0 +1,243 @@
+#include "appliance/booth/session.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "common/scan/scan_dir.hpp"
+
+namespace bodybooth::booth {
+namespace {
+
+namespace fs = std::filesystem;
+using scan::ViewId;
+
+// The views a step takes, and with which cameras.
+struct StepViews {
+  bool front = false, side = false;
+  ViewId front_view = ViewId::Front;
+};
+StepViews viewsOf(ViewId step) {
+  if (step == ViewId::Front || step == ViewId::Side)
+    return {true, true, ViewId::Front};
+  return {true, false, step};
+}
+
+void syncDirectory(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+std::string stepOf(ViewId view) {
+  return view == ViewId::Front || view == ViewId::Side ? "tpose"
+                                                       : std::string(scan::viewName(view));
+}
+
+void SessionConfig::check() const {
+  auto positive = [](Millis v, const char* name) {
+    if (v.count() <= 0 || v.count() > 600000)
+      throw std::invalid_argument(std::string("booth config: ") + name +
+                                  " must be in (0, 600000] ms");
+  };
+  positive(long_press, "long_press_ms");
+  positive(capture_timeout, "capture_timeout_ms");
+  if (countdown.count() < 0 || countdown.count() > 60000)
+    throw std::invalid_argument("booth config: countdown_ms must be in [0, 60000]");
+  if (trigger_pulse.count() <= 0 || trigger_pulse.count() > 100000)
+    throw std::invalid_argument("booth config: trigger_pulse_us must be in (0, 100000]");
+  if (!(max_skew_ms > 0 && max_skew_ms <= 1000))
+    throw std::invalid_argument("booth config: max_skew_ms must be in (0, 1000]");
+  if (max_retries < 0 || max_retries > 10)
+    throw std::invalid_argument("booth config: max_retries must be in [0, 10]");
+  if (spool_dir.empty())
+    throw std::invalid_argument("booth config: spool_dir is not set");
+  pipeline.check();
+}
+
+ScanSession::ScanSession(Cameras& cameras, Lines& lines, Prompter& prompter, SessionConfig config)
+    : cameras_(cameras), lines_(lines), prompter_(prompter), config_(std::move(config)) {
+  config_.check();
+}
+
+bool ScanSession::refreshPlates(std::string& error) {
+  cameras_.unlockControls();
+  cameras_.arm(true, true);
+  lines_.pulseTriggers(config_.trigger_pulse);
+  const Cameras::Pair pair = cameras_.collect(config_.capture_timeout);
+  if (!pair.front || !pair.side) {
+    error = "background plates: " + (pair.error.empty() ? "a camera gave no frame" : pair.error);
+    return false;
+  }
+  cameras_.lockControls();
+  plate_front_ = pair.front->image;
+  plate_side_ = pair.side->image;
+  return true;
+}
+
+ScanSession::Wait ScanSession::waitCancellable(Millis duration, SessionResult& result) {
+  Millis left = duration;
+  while (left.count() > 0) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto ev = lines_.waitButton(left);
+    if (!ev)
+      return Wait::Elapsed;
+    if (ev->pressed) {
+      // Held past long_press (no release in time): cancel.
+      const auto release = lines_.waitButton(config_.long_press);
+      if (!release || release->pressed || release->at - ev->at >= config_.long_press) {
+        result.log.push_back("long press: cancelled");
+        return Wait::Cancelled;
+      }
+      result.log.push_back("short press ignored during the countdown");
+    }
+    left -= std::chrono::duration_cast<Millis>(std::chrono::steady_clock::now() - start);
+    // A scripted backend returns at once: never spin on its events.
+    left -= Millis(1);
+  }
+  return Wait::Elapsed;
+}
+
+bool ScanSession::captureStep(ViewId step, SessionResult& result, std::string& error) {
+  const StepViews v = viewsOf(step);
+  const std::string name = stepOf(step);
+  for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
+    lines_.setLeds(LedPattern::Prompt);
+    prompter_.prompt(name);
+    result.log.push_back(name + ": prompt" + (attempt > 0 ? " (again)" : ""));
+    if (waitCancellable(config_.countdown, result) == Wait::Cancelled) {
+      error = "cancelled";
+      return false;
+    }
+    lines_.setLeds(LedPattern::Busy);
+    cameras_.arm(v.front, v.side);
+    lines_.pulseTriggers(config_.trigger_pulse);
+    const Cameras::Pair pair = cameras_.collect(config_.capture_timeout);
+    if ((v.front && !pair.front) || (v.side && !pair.side)) {
+      error = name + ": capture: " + (pair.error.empty() ? "no frame" : pair.error);
+      result.log.push_back(error);
+      continue;
+    }
+    if (v.front && v.side) {
+      const double skew = std::abs(static_cast<double>(pair.front->sensor_timestamp_ns -
+                                                       pair.side->sensor_timestamp_ns)) /
+                          1e6;
+      if (skew > config_.max_skew_ms) {
+        error = name + ": capture: front/side skew " + std::to_string(skew) + " ms exceeds " +
+                std::to_string(config_.max_skew_ms) + " ms";
+        result.log.push_back(error);
+        continue;
+      }
+      views_[ViewId::Side] = pair.side->image;
+    }
+    views_[v.front_view] = pair.front->image;
+    result.log.push_back(name + ": captured");
+    return true;
+  }
+  return false;
+}
+
+fs::path ScanSession::spool(const fs::path& work, const std::string& scan_id) {
+  const fs::path final_dir = config_.spool_dir / scan_id;
+  fs::rename(work, final_dir);
+  syncDirectory(config_.spool_dir);
+  return final_dir;
+}
+
+SessionResult ScanSession::runOnce(Millis idle) {
+  SessionResult result;
+  lines_.setLeds(LedPattern::Ready);
+  // Idle: a short press starts a scan; a long one is ignored here.
+  for (;;) {
+    const auto ev = lines_.waitButton(idle);
+    if (!ev)
+      return result;  // NoPress
+    if (!ev->pressed)
+      continue;
+    const auto release = lines_.waitButton(config_.long_press);
+    if (release && !release->pressed && release->at - ev->at < config_.long_press)
+      break;
+    result.log.push_back("long press while idle: ignored");
+  }
+  result.log.push_back("press: scan starts");
+  auto finish = [&](Outcome outcome, const std::string& error) {
+    result.outcome = outcome;
+    result.error = error;
+    lines_.setLeds(outcome == Outcome::Spooled ? LedPattern::Ready : LedPattern::Error);
+    cameras_.unlockControls();
+    return result;
+  };
+  std::string error;
+  if (!hasPlates() && !refreshPlates(error))
+    return finish(Outcome::Failed, error);
+  cameras_.lockControls();
+  views_.clear();
+  fs::create_directories(config_.spool_dir);
+  const fs::path work = config_.spool_dir / (".incoming-" + scan::newScanId());
+  fs::create_directories(work / "raw");
+
+  const ViewId steps[] = {ViewId::Front, ViewId::Joint, ViewId::ArmsSide};
+  std::map<std::string, int> retries;
+  std::set<ViewId> todo(std::begin(steps), std::end(steps));
+  scan::Manifest manifest;
+  for (int round = 0;; ++round) {
+    for (ViewId step : steps) {
+      if (!todo.contains(step))
+        continue;
+      if (!captureStep(step, result, error)) {
+        if (error == "cancelled") {
+          fs::remove_all(work);
+          return finish(Outcome::Cancelled, "");
+        }
+        manifest.scan_id = scan::newScanId();
+        manifest.errors.push_back({stepOf(step) + " step", error});
+        scan::writeManifest(work, manifest);
+        result.scan_dir = spool(work, manifest.scan_id);
+        return finish(Outcome::Failed, error);
+      }
+    }
+    // Raw captures are kept with every scan, so that a failed one can be looked into.
+    scan::writeJpeg(work / "raw/background_front.jpg", plate_front_);
+    scan::writeJpeg(work / "raw/background_side.jpg", plate_side_);
+    for (const auto& [view, image] : views_) {
+      scan::writeJpeg(work / "raw" / pipeline::captureImagePath("", view).filename(), image);
+    }
+    lines_.setLeds(LedPattern::Busy);
+    pipeline::CaptureImages capture{plate_front_, plate_side_, views_};
+    manifest = pipeline::processCapture(capture, work, config_.pipeline);
+    result.log.push_back("processing: " + std::to_string(manifest.errors.size()) + " errors");
+    if (manifest.ok())
+      break;
+    // Pose checks: re-prompt the steps whose views failed, each a bounded number of times.
+    // The front and arms-side arm joints take their lengths from the joint view: when it
+    // failed, theirs are consequences, and only the joint view is taken again.
+    todo.clear();
+    const bool joint_failed = manifest.views[ViewId::Joint].error.has_value();
+    for (const auto& [view, record] : manifest.views) {
+      if (record.error && (!joint_failed || view == ViewId::Joint))
+        todo.insert(view == ViewId::Side ? ViewId::Front : view);
+    }
+    bool exhausted = false;
+    for (ViewId step : todo) {
+      if (++retries[stepOf(step)] > config_.max_retries)
+        exhausted = true;
+    }
+    if (exhausted) {
+      const auto& e = manifest.errors.front();
+      result.scan_dir = spool(work, manifest.scan_id);
+      return finish(Outcome::Failed, e.step + ": " + e.reason);
+    }
+  }
+  result.scan_dir = spool(work, manifest.scan_id);
+  result.log.push_back("spooled: " + result.scan_dir.filename().string());
+  return finish(Outcome::Spooled, "");
+}
+
+}  // namespace bodybooth::booth

@@ -1,0 +1,69 @@
+// The scan state machine (DESIGN.md "The booth and one scan"): idle with background
+// refreshes; on a press, the T-pose on both cameras from one trigger, the joint view, the
+// arms-side view; on-device processing whose pose checks re-prompt a failed step (bounded);
+// the scan package spooled atomically for the uplink. A long press cancels; every wait has a
+// timeout; a failed scan is spooled with its partial outputs and raw captures.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "appliance/booth/hardware.hpp"
+#include "appliance/pipeline/process_capture.hpp"
+
+namespace bodybooth::booth {
+
+struct SessionConfig {
+  Millis long_press{1500};       // a press held this long cancels
+  Millis countdown{3000};        // after a prompt, before the trigger (the subject settles)
+  Millis capture_timeout{2000};  // for the frames of one trigger
+  std::chrono::microseconds trigger_pulse{1000};
+  double max_skew_ms = 5.0;  // front/side sensor timestamps of the T-pose
+  int max_retries = 2;       // re-prompts of one step, for a failed capture or pose check
+  std::filesystem::path spool_dir;
+  pipeline::PipelineOptions pipeline;
+  void check() const;  // throws std::invalid_argument naming the field
+};
+
+enum class Outcome { NoPress, Spooled, Failed, Cancelled };
+
+struct SessionResult {
+  Outcome outcome = Outcome::NoPress;
+  std::filesystem::path scan_dir;  // the spooled package (Spooled and Failed)
+  std::string error;               // "<step>: <reason>" for Failed
+  std::vector<std::string> log;    // what happened, in order
+};
+
+class ScanSession {
+ public:
+  ScanSession(Cameras& cameras, Lines& lines, Prompter& prompter, SessionConfig config);
+
+  // Background plates from both cameras, taken with auto controls which are then locked.
+  // Call while the booth is empty (idle refresh). False, with the reason, on failure.
+  bool refreshPlates(std::string& error);
+  bool hasPlates() const { return !plate_front_.empty() && !plate_side_.empty(); }
+
+  // Idle: waits up to `idle` for a short press (returns NoPress on timeout, so the caller
+  // can refresh the plates), then runs the whole scan.
+  SessionResult runOnce(Millis idle);
+
+ private:
+  enum class Wait { Elapsed, Cancelled };
+  Wait waitCancellable(Millis duration, SessionResult& result);
+  bool captureStep(scan::ViewId step, SessionResult& result, std::string& error);
+  std::filesystem::path spool(const std::filesystem::path& work, const std::string& scan_id);
+
+  Cameras& cameras_;
+  Lines& lines_;
+  Prompter& prompter_;
+  SessionConfig config_;
+  cv::Mat plate_front_, plate_side_;
+  std::map<scan::ViewId, cv::Mat> views_;
+};
+
+// The step that takes a view: "tpose" for the front and side views, "joint", "arms_side".
+std::string stepOf(scan::ViewId view);
+
+}  // namespace bodybooth::booth

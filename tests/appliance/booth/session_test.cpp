@@ -1,0 +1,225 @@
+// The scan state machine driven by the fakes through every branch: a whole scan, a long
+// press that cancels, a skewed T-pose and a failed pose check that are re-prompted, retries
+// that run out, an idle booth; and the debouncer of the button.
+#include "appliance/booth/session.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "appliance/booth/fakes.hpp"
+#include "common/scan/scan_dir.hpp"
+
+namespace bodybooth::booth {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+const fs::path kSample = BODYBOOTH_SAMPLE_DIR;
+
+class SessionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    spool_ = fs::temp_directory_path() /
+             ("bodybooth-session-" + std::to_string(::getpid()) + "-" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(spool_);
+    config_.spool_dir = spool_;
+    config_.countdown = 500ms;
+  }
+  void TearDown() override {
+    if (!HasFailure())
+      fs::remove_all(spool_);
+  }
+  std::deque<ButtonEvent> onePress() {
+    std::deque<ButtonEvent> e;
+    ScriptedLines::press(e, 100ms, 200ms);
+    return e;
+  }
+  std::vector<fs::path> spooled() const {
+    std::vector<fs::path> out;
+    if (fs::exists(spool_))
+      for (const auto& e : fs::directory_iterator(spool_))
+        out.push_back(e.path());
+    return out;
+  }
+  fs::path spool_;
+  SessionConfig config_;
+};
+
+TEST_F(SessionTest, AWholeScanIsSpooled) {
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
+  EXPECT_EQ(prompter.steps, (std::vector<std::string>{"tpose", "joint", "arms_side"}));
+  EXPECT_EQ(lines.pulses, 4);  // plates, T-pose, joint view, arms-side view
+  EXPECT_EQ(lines.leds.back(), LedPattern::Ready);
+  EXPECT_FALSE(cams.locked());
+  ASSERT_EQ(spooled().size(), 1u);
+  EXPECT_EQ(spooled()[0], r.scan_dir);
+  const scan::Manifest m = scan::readManifest(r.scan_dir);
+  EXPECT_TRUE(m.ok());
+  EXPECT_EQ(r.scan_dir.filename(), m.scan_id);
+  for (const char* raw :
+       {"background_front.jpg", "tpose_side.jpg", "joint_front.jpg", "armsside_front.jpg"})
+    EXPECT_TRUE(fs::exists(r.scan_dir / "raw" / raw)) << raw;
+}
+
+TEST_F(SessionTest, ALongPressCancelsDuringTheCountdown) {
+  std::deque<ButtonEvent> edges = onePress();
+  ScriptedLines::press(edges, 400ms, 2000ms);  // during the T-pose countdown
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+  ScriptedLines lines(edges);
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  EXPECT_EQ(r.outcome, Outcome::Cancelled);
+  EXPECT_EQ(lines.pulses, 1);  // the plates only
+  EXPECT_TRUE(spooled().empty());
+  EXPECT_EQ(lines.leds.back(), LedPattern::Error);
+}
+
+TEST_F(SessionTest, AShortPressDuringTheCountdownDoesNotCancel) {
+  std::deque<ButtonEvent> edges = onePress();
+  ScriptedLines::press(edges, 400ms, 100ms);
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+  ScriptedLines lines(edges);
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  EXPECT_EQ(session.runOnce(10s).outcome, Outcome::Spooled);
+}
+
+TEST_F(SessionTest, ASkewedTPoseIsTakenAgain) {
+  auto script = ReplayCameras::captureDirectory(kSample);
+  auto skewed = script[1];
+  skewed.skew_ms = 30;
+  script.insert(script.begin() + 1, skewed);
+  ReplayCameras cams(script);
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
+  EXPECT_EQ(prompter.steps, (std::vector<std::string>{"tpose", "tpose", "joint", "arms_side"}));
+  EXPECT_NE(std::find_if(r.log.begin(), r.log.end(),
+                         [](const std::string& l) { return l.find("skew") != std::string::npos; }),
+            r.log.end());
+}
+
+TEST_F(SessionTest, ACameraThatNeverDeliversFailsTheStepAndKeepsTheScan) {
+  auto script = ReplayCameras::captureDirectory(kSample);
+  script.erase(script.begin() + 2, script.end());
+  for (int i = 0; i < 3; ++i)
+    script.push_back({{}, {}});  // the joint view: no frame, three times
+  ReplayCameras cams(script);
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  config_.max_retries = 2;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Failed);
+  EXPECT_EQ(r.error, "joint: capture: front camera: timeout");
+  ASSERT_EQ(spooled().size(), 1u);
+  const scan::Manifest m = scan::readManifest(r.scan_dir);
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.errors[0].step, "joint step");
+}
+
+TEST_F(SessionTest, AFailedPoseCheckRepromptsThatStep) {
+  // The first joint view shows straight arms (the T-pose image): its check fails, the step
+  // is prompted again and the real joint view passes.
+  auto script = ReplayCameras::captureDirectory(kSample);
+  script[2].front = kSample / "images/tpose_front.jpg";
+  script.push_back({kSample / "images/joint_front.jpg", {}});
+  ReplayCameras cams(script);
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
+  EXPECT_EQ(prompter.steps, (std::vector<std::string>{"tpose", "joint", "arms_side", "joint"}));
+  EXPECT_EQ(cams.remaining(), 0u);
+}
+
+TEST_F(SessionTest, PoseChecksThatKeepFailingEndTheScanWithTheReason) {
+  auto script = ReplayCameras::captureDirectory(kSample);
+  script[2].front = kSample / "images/tpose_front.jpg";
+  script.push_back({kSample / "images/tpose_front.jpg", {}});
+  ReplayCameras cams(script);
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  config_.max_retries = 1;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Failed);
+  EXPECT_EQ(r.error.rfind("joint view: ", 0), 0u) << r.error;
+  ASSERT_EQ(spooled().size(), 1u);
+  EXPECT_TRUE(fs::exists(r.scan_dir / "raw/joint_front.jpg"));
+  EXPECT_TRUE(fs::exists(r.scan_dir / "front_mask.png"));  // partial outputs kept
+}
+
+TEST_F(SessionTest, AnIdleBoothWaitsAndIgnoresALongPress) {
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+  {
+    ScriptedLines lines({});
+    RecordingPrompter prompter;
+    ScanSession session(cams, lines, prompter, config_);
+    EXPECT_EQ(session.runOnce(5s).outcome, Outcome::NoPress);
+    EXPECT_EQ(lines.now, 5s);
+    EXPECT_EQ(lines.pulses, 0);
+  }
+  std::deque<ButtonEvent> edges;
+  ScriptedLines::press(edges, 100ms, 3000ms);  // long: ignored while idle
+  ScriptedLines::press(edges, 4000ms, 200ms);
+  ScriptedLines lines(edges);
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  EXPECT_EQ(r.outcome, Outcome::Spooled) << r.error;
+  EXPECT_EQ(r.log.front(), "long press while idle: ignored");
+}
+
+TEST(SessionConfigTest, BadValuesAreNamed) {
+  SessionConfig c;
+  c.spool_dir = "/tmp/x";
+  EXPECT_NO_THROW(c.check());
+  c.max_retries = -1;
+  EXPECT_THROW(c.check(), std::invalid_argument);
+  c = {};
+  EXPECT_THROW(c.check(), std::invalid_argument);  // no spool directory
+  c.spool_dir = "/tmp/x";
+  c.max_skew_ms = 0;
+  try {
+    c.check();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_skew_ms"), std::string::npos);
+  }
+}
+
+TEST(DebouncerTest, BouncesCollapseIntoOneEdge) {
+  Debouncer d(20ms);
+  EXPECT_FALSE(d.feed(true, 100ms));
+  EXPECT_FALSE(d.feed(false, 102ms));  // bounce
+  EXPECT_FALSE(d.feed(true, 104ms));
+  EXPECT_FALSE(d.poll(110ms));
+  const auto press = d.poll(125ms);
+  ASSERT_TRUE(press);
+  EXPECT_TRUE(press->pressed);
+  EXPECT_EQ(press->at, 124ms);
+  EXPECT_FALSE(d.feed(false, 300ms));
+  EXPECT_FALSE(d.feed(true, 305ms));  // bounce back: no release yet
+  EXPECT_FALSE(d.poll(400ms));        // still pressed
+  EXPECT_FALSE(d.feed(false, 500ms));
+  const auto release = d.feed(true, 530ms);  // the release settled at 520 before this edge
+  ASSERT_TRUE(release);
+  EXPECT_FALSE(release->pressed);
+  EXPECT_EQ(release->at, 520ms);
+}
+
+}  // namespace
+}  // namespace bodybooth::booth
