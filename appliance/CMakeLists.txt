@@ -1,4 +1,5 @@
 add_subdirectory(vision)
 add_subdirectory(pipeline)
 add_subdirectory(booth)
+add_subdirectory(daemon)
 add_subdirectory(app)

@@ -5,6 +5,8 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs video calib3d
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(yaml-cpp 0.7 REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 add_library(bodybooth::opencv INTERFACE IMPORTED)
 target_include_directories(bodybooth::opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})

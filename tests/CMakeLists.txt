@@ -43,6 +43,10 @@ bodybooth_test(appliance_pipeline_test
 
 bodybooth_test(appliance_booth_test SOURCES appliance/booth/session_test.cpp
                DEPS bodybooth_booth)
+bodybooth_test(appliance_daemon_test SOURCES appliance/daemon/config_test.cpp
+               DEPS bodybooth_daemon)
+target_compile_definitions(appliance_daemon_test PRIVATE
+  BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
 bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
                DEPS bodybooth_calib)
 bodybooth_test(host_recon_test
@@ -112,6 +116,13 @@ add_test(NAME cli.host_animate_sample
                  ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
 set_tests_properties(cli.host_animate_sample PROPERTIES
                      FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
+add_test(NAME cli.bodyboothd_sample
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bodyboothd_sample.sh $<TARGET_FILE:bodyboothd>
+                 ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd)
+add_test(NAME cli.systemd_verify_bodyboothd
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
+                 ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service $<TARGET_FILE:bodyboothd>
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd)
 add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,36 @@
+// bodyboothd's configuration: a commented YAML file (see systemd/bodyboothd.yaml), checked
+// on load. Every error names the file, the line and the key.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "appliance/booth/session.hpp"
+
+namespace bodybooth::daemon {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct DaemonConfig {
+  std::string appliance_id = "booth";
+  std::string camera_backend = "replay";       // replay (libcamera: not yet in this build)
+  std::filesystem::path replay_dir;            // a capture directory
+  std::string gpio_backend = "script";         // script (libgpiod: not yet in this build)
+  std::vector<int> script_presses_ms;          // button presses, ms after start (script backend)
+  booth::Millis idle_refresh{30000};           // background refresh period while idle
+  std::map<std::string, std::string> prompts;  // step → shell command ("" = none)
+  int exit_after_scans = 0;                    // 0 = serve until stopped (tests and demos set it)
+  booth::SessionConfig session;
+};
+
+// Parses and validates; `origin` (the path) starts every error message.
+DaemonConfig parseConfig(const std::string& yaml, const std::string& origin);
+DaemonConfig loadConfig(const std::filesystem::path& path);
+
+}  // namespace bodybooth::daemon
