@@ -13,6 +13,7 @@ option(BODYBOOTH_WERROR "Treat compiler warnings as errors" OFF)
 set(BODYBOOTH_SANITIZERS "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 option(BUILD_TESTING "Build the tests" ON)
 option(BODYBOOTH_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
+option(BODYBOOTH_BUILD_HOST "Build the host side (off for the booth's board)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Warnings)
@@ -21,7 +22,9 @@ include(Dependencies)
 
 add_subdirectory(common)
 add_subdirectory(appliance)
-add_subdirectory(host)
+if(BODYBOOTH_BUILD_HOST)
+  add_subdirectory(host)
+endif()
 
 if(BUILD_TESTING)
   enable_testing()

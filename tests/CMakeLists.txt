@@ -20,11 +20,6 @@ target_link_libraries(bodybooth_synth PUBLIC Eigen3::Eigen bodybooth::opencv
 target_compile_options(bodybooth_synth PRIVATE -O2)
 target_compile_definitions(bodybooth_synth PRIVATE EIGEN_NO_DEBUG)
 
-# A small VRML97 reader and transform evaluator for checking the exporter's meaning.
-add_library(bodybooth_vrml_scene STATIC support/vrml_scene.cpp)
-target_include_directories(bodybooth_vrml_scene PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(bodybooth_vrml_scene PUBLIC Eigen3::Eigen PRIVATE bodybooth_warnings)
-
 bodybooth_test(common_geometry_test SOURCES common/geometry_test.cpp DEPS bodybooth_geometry)
 bodybooth_test(common_scan_test SOURCES common/manifest_test.cpp common/scan_dir_test.cpp
                DEPS bodybooth_scan)
@@ -47,85 +42,100 @@ bodybooth_test(appliance_daemon_test SOURCES appliance/daemon/config_test.cpp
                DEPS bodybooth_daemon)
 target_compile_definitions(appliance_daemon_test PRIVATE
   BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
-bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
-               DEPS bodybooth_calib)
-bodybooth_test(host_recon_test
-  SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
-          host/recon/slices_test.cpp
-  DEPS bodybooth_recon bodybooth_calib)
-bodybooth_test(host_pipeline_test
-  SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp
-          host/pipeline/bad_scan_test.cpp
-  DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
-       bodybooth_synth nlohmann_json::nlohmann_json)
-bodybooth_test(host_motion_test
-  SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
-  DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
-       nlohmann_json::nlohmann_json)
 
-# The command-line contract, run as a user would.
+# The command-line contract, run as a user would. Commands name their targets, so that a
+# cross build runs them through its emulator.
 add_test(NAME cli.appliance_process_sample
-         COMMAND ${CMAKE_COMMAND} -E env $<TARGET_FILE:bodybooth-appliance> process
+         COMMAND bodybooth-appliance process
                  --capture ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
                  --out ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1)
-add_test(NAME cli.appliance_help COMMAND bodybooth-appliance --help)
-add_test(NAME cli.host_help COMMAND bodybooth-host --help)
-add_test(NAME cli.host_calibrate_sample
-         COMMAND bodybooth-host calibrate
-                 --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
-                 --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_front.jpg
-                 --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
-add_test(NAME cli.host_calibrate_not_an_image
-         COMMAND bodybooth-host calibrate
-                 --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
-                 --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/README.md
-                 --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-bad.json)
-set_tests_properties(cli.host_calibrate_not_an_image PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(cli.appliance_process_sample PROPERTIES FIXTURES_SETUP sample_scan)
-set_tests_properties(cli.host_calibrate_sample PROPERTIES FIXTURES_SETUP sample_cameras)
-add_test(NAME cli.host_reconstruct_sample
-         COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
-                 --cameras ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
-set_tests_properties(cli.host_reconstruct_sample PROPERTIES
-                     FIXTURES_REQUIRED "sample_scan;sample_cameras"
-                     PASS_REGULAR_EXPRESSION "1 scans: 1 reconstructed, 0 failed")
-add_test(NAME cli.host_reconstruct_batch_with_a_bad_scan
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reconstruct_batch.sh $<TARGET_FILE:bodybooth-host>
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
-set_tests_properties(cli.host_reconstruct_batch_with_a_bad_scan PROPERTIES
-                     FIXTURES_REQUIRED "sample_scan;sample_cameras")
-add_test(NAME cli.host_reconstruct_no_camera_file
-         COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
-                 --cameras /nonexistent/cameras.json)
-set_tests_properties(cli.host_reconstruct_no_camera_file PROPERTIES WILL_FAIL TRUE)
-add_test(NAME cli.host_track_sample
-         COMMAND bodybooth-host track --scan ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
-                 --background ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/background_front.jpg
-                 --video ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
-set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
-                     FIXTURES_SETUP sample_angles PASS_REGULAR_EXPRESSION "40 frames tracked")
-add_test(NAME cli.host_animate_sample
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/animate_sample.sh $<TARGET_FILE:bodybooth-host>
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
-                 ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
-set_tests_properties(cli.host_animate_sample PROPERTIES
-                     FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
-add_test(NAME cli.bodyboothd_sample
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bodyboothd_sample.sh $<TARGET_FILE:bodyboothd>
-                 ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd)
-add_test(NAME cli.systemd_verify_bodyboothd
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
-                 ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service $<TARGET_FILE:bodyboothd>
-                 ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd)
+add_test(NAME cli.appliance_help COMMAND bodybooth-appliance --help)
 add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)
+
+# Scripted tests start the programs themselves: on the build machine only.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME cli.bodyboothd_sample
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bodyboothd_sample.sh $<TARGET_FILE:bodyboothd>
+                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd)
+  add_test(NAME cli.systemd_verify_bodyboothd
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
+                   ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service $<TARGET_FILE:bodyboothd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd)
+endif()
+
+# The host's libraries, programs and their tests (not built for the booth's board).
+if(BODYBOOTH_BUILD_HOST)
+  # A small VRML97 reader and transform evaluator for checking the exporter's meaning.
+  add_library(bodybooth_vrml_scene STATIC support/vrml_scene.cpp)
+  target_include_directories(bodybooth_vrml_scene PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(bodybooth_vrml_scene PUBLIC Eigen3::Eigen PRIVATE bodybooth_warnings)
+
+  bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
+                 DEPS bodybooth_calib)
+  bodybooth_test(host_recon_test
+    SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
+            host/recon/slices_test.cpp
+    DEPS bodybooth_recon bodybooth_calib)
+  bodybooth_test(host_pipeline_test
+    SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp
+            host/pipeline/bad_scan_test.cpp
+    DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
+         bodybooth_synth nlohmann_json::nlohmann_json)
+  bodybooth_test(host_motion_test
+    SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
+    DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
+         nlohmann_json::nlohmann_json)
+
+  add_test(NAME cli.host_help COMMAND bodybooth-host --help)
+  add_test(NAME cli.host_calibrate_sample
+           COMMAND bodybooth-host calibrate
+                   --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
+                   --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_front.jpg
+                   --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
+  add_test(NAME cli.host_calibrate_not_an_image
+           COMMAND bodybooth-host calibrate
+                   --cube ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/calib/cube_marks.json
+                   --front ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/README.md
+                   --side ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/cube_side.jpg
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cameras-bad.json)
+  set_tests_properties(cli.host_calibrate_not_an_image PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(cli.host_calibrate_sample PROPERTIES FIXTURES_SETUP sample_cameras)
+  add_test(NAME cli.host_reconstruct_sample
+           COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
+                   --cameras ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
+  set_tests_properties(cli.host_reconstruct_sample PROPERTIES
+                       FIXTURES_REQUIRED "sample_scan;sample_cameras"
+                       PASS_REGULAR_EXPRESSION "1 scans: 1 reconstructed, 0 failed")
+  add_test(NAME cli.host_reconstruct_batch_with_a_bad_scan
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reconstruct_batch.sh $<TARGET_FILE:bodybooth-host>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
+  set_tests_properties(cli.host_reconstruct_batch_with_a_bad_scan PROPERTIES
+                       FIXTURES_REQUIRED "sample_scan;sample_cameras")
+  add_test(NAME cli.host_reconstruct_no_camera_file
+           COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
+                   --cameras /nonexistent/cameras.json)
+  set_tests_properties(cli.host_reconstruct_no_camera_file PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.host_track_sample
+           COMMAND bodybooth-host track --scan ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
+                   --background ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/images/background_front.jpg
+                   --video ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
+  set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
+                       FIXTURES_SETUP sample_angles PASS_REGULAR_EXPRESSION "40 frames tracked")
+  add_test(NAME cli.host_animate_sample
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/animate_sample.sh $<TARGET_FILE:bodybooth-host>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
+                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
+  set_tests_properties(cli.host_animate_sample PROPERTIES
+                       FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
+endif()
 
 if(BODYBOOTH_BUILD_BENCHMARKS)
   add_subdirectory(bench)

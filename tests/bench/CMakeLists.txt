@@ -4,14 +4,16 @@ target_link_libraries(vision_bench PRIVATE bodybooth_pipeline bodybooth_sys benc
 target_compile_definitions(vision_bench PRIVATE
   BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
 
-add_executable(recon_bench recon_bench.cpp)
-target_link_libraries(recon_bench PRIVATE bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
-                                          bodybooth_sys benchmark::benchmark bodybooth_warnings)
-target_compile_definitions(recon_bench PRIVATE
-  BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
-
 add_executable(track_bench track_bench.cpp)
 target_link_libraries(track_bench PRIVATE bodybooth_vision bodybooth_sys benchmark::benchmark
                                           bodybooth_warnings)
 target_compile_definitions(track_bench PRIVATE
   BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+
+if(BODYBOOTH_BUILD_HOST)
+  add_executable(recon_bench recon_bench.cpp)
+  target_link_libraries(recon_bench PRIVATE bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
+                                            bodybooth_sys benchmark::benchmark bodybooth_warnings)
+  target_compile_definitions(recon_bench PRIVATE
+    BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+endif()
