@@ -10,23 +10,13 @@
 #include "appliance/pipeline/process_capture.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "tests/support/reference_shapes.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
-
-camera::Camera toCamera(const synth::PinholeCamera& p, const std::string& name) {
-  camera::Camera c;
-  c.name = name;
-  c.width = p.size.width;
-  c.height = p.size.height;
-  c.k = p.k;
-  c.r = p.r;
-  c.t = p.t;
-  return c;
-}
 
 class BadScanTest : public ::testing::Test {
  protected:
@@ -39,8 +29,8 @@ class BadScanTest : public ::testing::Test {
     const scan::Manifest m =
         processCapture(loadCapture(root_ / "capture", errors), root_ / "good", {}, errors);
     ASSERT_TRUE(m.ok());
-    cameras_ = {{"front", toCamera(synth::frontCamera(size), "front")},
-                {"side", toCamera(synth::sideCamera(size), "side")}};
+    cameras_ = {{"front", testing::toCamera(synth::frontCamera(size), "front")},
+                {"side", testing::toCamera(synth::sideCamera(size), "side")}};
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 

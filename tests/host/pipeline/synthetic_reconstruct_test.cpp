@@ -15,28 +15,13 @@
 #include "appliance/pipeline/process_capture.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "tests/support/reference_shapes.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
-
-camera::Camera toCamera(const synth::PinholeCamera& p, const std::string& name) {
-  camera::Camera c;
-  c.name = name;
-  c.width = p.size.width;
-  c.height = p.size.height;
-  c.k = p.k;
-  c.r = p.r;
-  c.t = p.t;
-  return c;
-}
-
-double ellipsePerimeter(double a, double b) {
-  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
-  return std::numbers::pi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
-}
 
 class SyntheticReconstructTest : public ::testing::TestWithParam<unsigned> {};
 
@@ -54,8 +39,8 @@ TEST_P(SyntheticReconstructTest, LengthsGirthsAndJointsOfAnUnseenPerson) {
       processCapture(loadCapture(root / "capture", errors), root / "scan", {}, errors);
   ASSERT_TRUE(m.ok());
   const std::map<std::string, camera::Camera> cameras = {
-      {"front", toCamera(synth::frontCamera(size), "front")},
-      {"side", toCamera(synth::sideCamera(size), "side")}};
+      {"front", testing::toCamera(synth::frontCamera(size), "front")},
+      {"side", testing::toCamera(synth::sideCamera(size), "side")}};
   ReconstructOptions options;
   options.recon.section.torso_exponent = 2.0;
   const ScanReport r = reconstructScan(root / "scan", cameras, options);
@@ -78,7 +63,7 @@ TEST_P(SyntheticReconstructTest, LengthsGirthsAndJointsOfAnUnseenPerson) {
   }
   length("arm_span", "l_fingertip", "r_fingertip");
   const double girth =
-      1000 * ellipsePerimeter(0.95 * shape.shoulder_half_width, shape.torso_half_depth);
+      1000 * testing::ellipsePerimeter(0.95 * shape.shoulder_half_width, shape.torso_half_depth);
   const double chest = got.girths.at("chest").value_mm - girth;
   const double waist = got.girths.at("waist").value_mm - girth;
   std::printf(" chest %+.1f waist %+.1f", chest, waist);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "tests/support/reference_shapes.hpp"
+
 namespace bodybooth::recon {
 namespace {
 
@@ -17,19 +19,13 @@ double perimeter(const std::vector<Vec3>& ring) {
   return len;
 }
 
-// Ramanujan's second approximation of an ellipse's perimeter (error ~1e-10 relative here).
-double ramanujan(double a, double b) {
-  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
-  return std::numbers::pi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
-}
-
 const std::array<Vec3, 4> kRect = {Vec3(-0.16, -0.12, 1), Vec3(0.16, -0.12, 1), Vec3(0.16, 0.12, 1),
                                    Vec3(-0.16, 0.12, 1)};
 
 TEST(CrossSectionTest, EllipseInTheTangentRectangle) {
   const auto ring = crossSection(kRect, SectionModel::Superellipse, 2.0, 4000);
-  EXPECT_NEAR(perimeter(ring), ramanujan(0.16, 0.12), 1e-6);
-  EXPECT_NEAR(superellipsePerimeter(0.16, 0.12, 2.0), ramanujan(0.16, 0.12), 1e-6);
+  EXPECT_NEAR(perimeter(ring), testing::ellipsePerimeter(0.16, 0.12), 1e-6);
+  EXPECT_NEAR(superellipsePerimeter(0.16, 0.12, 2.0), testing::ellipsePerimeter(0.16, 0.12), 1e-6);
   for (const Vec3& p : ring)
     EXPECT_NEAR(std::pow(p.x() / 0.16, 2) + std::pow(p.y() / 0.12, 2), 1.0, 1e-9);
   // It touches each side at its middle: the first sample is the middle of C4C1.
@@ -54,7 +50,7 @@ TEST(CrossSectionTest, SuperellipseGrowsTowardsTheRectangle) {
 
 TEST(CrossSectionTest, ThesisBSplineLiesInsideTheEllipse) {
   const auto spline = crossSection(kRect, SectionModel::ThesisBSpline, 2.0, 400);
-  EXPECT_LT(perimeter(spline), ramanujan(0.16, 0.12));
+  EXPECT_LT(perimeter(spline), testing::ellipsePerimeter(0.16, 0.12));
   // At the knot u = 1 the curve is at (C₂ + 4 C₃ + C₄) / 6: 2/3 of each half-width.
   EXPECT_NEAR((spline[100] - (kRect[1] + 4 * kRect[2] + kRect[3]) / 6).norm(), 0, 1e-12);
   EXPECT_NEAR((spline[100] - Vec3(0.16 * 2 / 3, 0.12 * 2 / 3, 1)).norm(), 0, 1e-12);

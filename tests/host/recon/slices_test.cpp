@@ -11,6 +11,7 @@
 
 #include "host/calib/epipolar.hpp"
 #include "host/recon/measure.hpp"
+#include "tests/support/reference_shapes.hpp"
 
 namespace bodybooth::recon {
 namespace {
@@ -78,11 +79,6 @@ cv::Mat render(const Camera& cam, const std::vector<Solid>& solids) {
   return mask;
 }
 
-double ellipsePerimeter(double a, double b) {
-  const double h = std::pow(a - b, 2) / std::pow(a + b, 2);
-  return std::numbers::pi * (a + b) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h)));
-}
-
 struct Torso {
   Solid solid;
   cv::Mat front, side;
@@ -133,7 +129,7 @@ TEST(HorizontalSlicesTest, EllipticCylinderGirthAndTangentCorners) {
   for (double h : {0.95, 1.1, 1.3}) {
     const auto g = girthAt(slices, h);
     ASSERT_TRUE(g) << h;
-    EXPECT_NEAR(*g / ellipsePerimeter(0.16, 0.12), 1.0, 0.01) << "at z = " << h;
+    EXPECT_NEAR(*g / testing::ellipsePerimeter(0.16, 0.12), 1.0, 0.01) << "at z = " << h;
   }
 }
 
@@ -151,7 +147,7 @@ TEST(HorizontalSlicesTest, BothCorrespondenceRulesOnASmoothBody) {
   int n = 0;
   for (double h = 1.54; h <= 1.70; h += 0.02, ++n) {
     const double k = std::sqrt(1 - std::pow((h - 1.62) / 0.12, 2));
-    const double truth = ellipsePerimeter(0.08 * k, 0.10 * k);
+    const double truth = testing::ellipsePerimeter(0.08 * k, 0.10 * k);
     const auto ga = girthAt(a, h), gb = girthAt(b, h);
     ASSERT_TRUE(ga && gb) << h;
     err_with += std::abs(*ga - truth) / truth;
