@@ -26,6 +26,8 @@ if(BODYBOOTH_BUILD_HOST)
   add_subdirectory(host)
 endif()
 
+include(Packaging)
+
 if(BUILD_TESTING)
   enable_testing()
   add_subdirectory(tests)

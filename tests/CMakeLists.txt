@@ -116,6 +116,9 @@ if(BODYBOOTH_BUILD_HOST)
                    ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
   set_tests_properties(cli.host_reconstruct_batch_with_a_bad_scan PROPERTIES
                        FIXTURES_REQUIRED "sample_scan;sample_cameras")
+  add_test(NAME cli.debian_packages
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_contents.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-packages)
   add_test(NAME cli.host_reconstruct_no_camera_file
            COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
                    --cameras /nonexistent/cameras.json)

@@ -2,4 +2,4 @@ add_executable(bodybooth-host main.cpp)
 target_link_libraries(bodybooth-host PRIVATE bodybooth_calib bodybooth_host_pipeline bodybooth_track bodybooth_animate bodybooth_scan bodybooth_sys
                                              CLI11::CLI11 bodybooth_warnings)
 target_compile_definitions(bodybooth-host PRIVATE BODYBOOTH_VERSION="${PROJECT_VERSION}")
-install(TARGETS bodybooth-host RUNTIME DESTINATION bin)
+install(TARGETS bodybooth-host RUNTIME DESTINATION bin COMPONENT host)

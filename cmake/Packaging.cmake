@@ -1,0 +1,41 @@
+# Debian packages (CPack): bodybooth-appliance (the daemon, the CLI, the systemd unit, the
+# commented default configuration, a system user in the gpio and video groups) and
+# bodybooth-host (the CLI). Library dependencies come from dpkg-shlibdeps.
+#   cmake --preset release && cmake --build --preset release && (cd build/release && cpack)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service
+        DESTINATION lib/systemd/system COMPONENT appliance)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.yaml
+        DESTINATION /etc/bodybooth COMPONENT appliance)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/bodybooth COMPONENT appliance)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_PACKAGE_VENDOR "bodybooth")
+set(CPACK_PACKAGE_CONTACT "bodybooth maintainers <bodybooth@localhost>")
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+if(CMAKE_CROSSCOMPILING)
+  # dpkg-shlibdeps reads the build machine's dpkg database: name the board's libraries.
+  set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
+  set(bodybooth_board_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libstdc++6, libc6, ")
+else()
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  set(bodybooth_board_libs "")
+endif()
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_APPLIANCE_PACKAGE_NAME bodybooth-appliance)
+set(CPACK_COMPONENT_APPLIANCE_DESCRIPTION
+    "bodybooth booth appliance: the daemon that scans a person on a button press")
+set(CPACK_DEBIAN_APPLIANCE_PACKAGE_DEPENDS "${bodybooth_board_libs}adduser, systemd")
+set(CPACK_DEBIAN_APPLIANCE_PACKAGE_CONTROL_EXTRA
+    "${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postrm")
+set(CPACK_DEBIAN_HOST_PACKAGE_NAME bodybooth-host)
+set(CPACK_COMPONENT_HOST_DESCRIPTION
+    "bodybooth host: calibration, reconstruction, measurement, tracking and animation")
+if(BODYBOOTH_BUILD_HOST)
+  set(CPACK_COMPONENTS_ALL appliance host)
+else()
+  set(CPACK_COMPONENTS_ALL appliance)
+endif()
+include(CPack)
