@@ -27,7 +27,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_APPLIANCE_PACKAGE_NAME bodybooth-appliance)
 set(CPACK_COMPONENT_APPLIANCE_DESCRIPTION
     "bodybooth booth appliance: the daemon that scans a person on a button press")
-set(CPACK_DEBIAN_APPLIANCE_PACKAGE_DEPENDS "${bodybooth_board_libs}adduser, systemd")
+# procps: /bin/kill for the unit's ExecReload.
+set(CPACK_DEBIAN_APPLIANCE_PACKAGE_DEPENDS "${bodybooth_board_libs}adduser, procps, systemd")
 set(CPACK_DEBIAN_APPLIANCE_PACKAGE_CONTROL_EXTRA
     "${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postrm")
 set(CPACK_DEBIAN_HOST_PACKAGE_NAME bodybooth-host)
