@@ -108,24 +108,34 @@ Eigen::Affine3d armMirror(const recon::Body& body, const std::string& side) {
   return m;
 }
 
-}  // namespace
-
-recon::Body bodyOfScan(const fs::path& dir, const std::map<std::string, camera::Camera>& cameras,
-                       const recon::ReconOptions& options) {
+// The manifest, the three views the reconstruction reads, and their cameras.
+struct LoadedScan {
+  scan::Manifest manifest;
+  const camera::Camera& front;
+  const camera::Camera& side;
+  recon::BodyInput input;
+};
+LoadedScan loadScan(const fs::path& dir, const std::map<std::string, camera::Camera>& cameras) {
   scan::Manifest manifest;
   try {
     manifest = scan::readManifest(dir);
   } catch (const std::exception& e) {
     throw StepFailure(std::string("reading the scan: ") + e.what());
   }
-  const camera::Camera& front = cameraFor(cameras, "front");
-  const camera::Camera& side = cameraFor(cameras, "side");
-  recon::BodyInput input;
-  input.front = loadView(dir, manifest, scan::ViewId::Front, front);
-  input.side = loadView(dir, manifest, scan::ViewId::Side, side);
-  input.arms_side = loadView(dir, manifest, scan::ViewId::ArmsSide, front);
+  LoadedScan out{std::move(manifest), cameraFor(cameras, "front"), cameraFor(cameras, "side"), {}};
+  out.input.front = loadView(dir, out.manifest, scan::ViewId::Front, out.front);
+  out.input.side = loadView(dir, out.manifest, scan::ViewId::Side, out.side);
+  out.input.arms_side = loadView(dir, out.manifest, scan::ViewId::ArmsSide, out.front);
+  return out;
+}
+
+}  // namespace
+
+recon::Body bodyOfScan(const fs::path& dir, const std::map<std::string, camera::Camera>& cameras,
+                       const recon::ReconOptions& options) {
+  const LoadedScan scan = loadScan(dir, cameras);
   try {
-    return recon::reconstructBody(input, front, side, options);
+    return recon::reconstructBody(scan.input, scan.front, scan.side, options);
   } catch (const recon::ReconError& e) {
     throw StepFailure(e.what());
   }
@@ -161,18 +171,11 @@ ScanReport reconstructScan(const fs::path& dir,
     }
   }
   try {
-    scan::Manifest manifest;
-    try {
-      manifest = scan::readManifest(dir);
-    } catch (const std::exception& e) {
-      throw StepFailure(std::string("reading the scan: ") + e.what());
-    }
-    const camera::Camera& front = cameraFor(cameras, "front");
-    const camera::Camera& side = cameraFor(cameras, "side");
-    recon::BodyInput input;
-    input.front = loadView(dir, manifest, scan::ViewId::Front, front);
-    input.side = loadView(dir, manifest, scan::ViewId::Side, side);
-    input.arms_side = loadView(dir, manifest, scan::ViewId::ArmsSide, front);
+    const LoadedScan loaded = loadScan(dir, cameras);
+    const scan::Manifest& manifest = loaded.manifest;
+    const camera::Camera& front = loaded.front;
+    const camera::Camera& side = loaded.side;
+    const recon::BodyInput& input = loaded.input;
     exporter::TextureInput texture_in;
     if (options.textured) {
       texture_in.front = {loadColour(dir, manifest, scan::ViewId::Front, input.front),
