@@ -1,5 +1,6 @@
 add_subdirectory(vision)
 add_subdirectory(pipeline)
 add_subdirectory(booth)
+add_subdirectory(uplink)
 add_subdirectory(daemon)
 add_subdirectory(app)

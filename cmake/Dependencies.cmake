@@ -7,6 +7,20 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# The appliance ↔ host link: protobuf frames over Boost.Asio with OpenSSL.
+find_package(Protobuf 3.21 REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL 3 REQUIRED)
+if(BODYBOOTH_BUILD_HOST)
+  find_package(SQLite3 REQUIRED)
+endif()
+
+# Boost 1.74's Asio needs <utility> before its headers with GCC 12 in C++20 (DESIGN.md).
+add_library(bodybooth::asio INTERFACE IMPORTED)
+target_link_libraries(bodybooth::asio INTERFACE Boost::headers OpenSSL::SSL OpenSSL::Crypto
+                                                Threads::Threads)
+target_compile_definitions(bodybooth::asio INTERFACE BOOST_ASIO_NO_DEPRECATED
+                                                     BOOST_ASIO_NO_TS_EXECUTORS)
 
 add_library(bodybooth::opencv INTERFACE IMPORTED)
 target_include_directories(bodybooth::opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})

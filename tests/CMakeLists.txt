@@ -26,6 +26,7 @@ bodybooth_test(common_scan_test SOURCES common/manifest_test.cpp common/scan_dir
 bodybooth_test(common_camera_test SOURCES common/camera_test.cpp
                DEPS bodybooth_camera bodybooth::opencv opencv_calib3d)
 bodybooth_test(common_log_test SOURCES common/log_test.cpp DEPS bodybooth_log)
+bodybooth_test(common_wire_test SOURCES common/wire_test.cpp DEPS bodybooth_wire)
 bodybooth_test(appliance_vision_test
   SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
           appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp
@@ -88,6 +89,12 @@ if(BODYBOOTH_BUILD_HOST)
     SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
     DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
          nlohmann_json::nlohmann_json)
+
+  bodybooth_test(host_server_test
+    SOURCES host/server/store_test.cpp host/server/link_test.cpp
+    DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
+  target_compile_definitions(host_server_test PRIVATE
+    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)
   add_test(NAME cli.host_calibrate_sample

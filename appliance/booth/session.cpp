@@ -1,8 +1,5 @@
 #include "appliance/booth/session.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -24,14 +21,6 @@ StepViews viewsOf(ViewId step) {
   if (step == ViewId::Front || step == ViewId::Side)
     return {true, true, ViewId::Front};
   return {true, false, step};
-}
-
-void syncDirectory(const fs::path& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
 }
 
 }  // namespace
@@ -147,7 +136,7 @@ bool ScanSession::captureStep(ViewId step, SessionResult& result, std::string& e
 fs::path ScanSession::spool(const fs::path& work, const std::string& scan_id) {
   const fs::path final_dir = config_.spool_dir / scan_id;
   fs::rename(work, final_dir);
-  syncDirectory(config_.spool_dir);
+  scan::syncDirectory(config_.spool_dir);
   return final_dir;
 }
 

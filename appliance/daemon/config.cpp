@@ -1,71 +1,13 @@
 #include "appliance/daemon/config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
-#include <fstream>
-#include <set>
-#include <sstream>
+#include "common/config/yaml_reader.hpp"
 
 namespace bodybooth::daemon {
-namespace {
-
-class Reader {
- public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const {
-    const int line = at.Mark().line >= 0 ? at.Mark().line + 1 : 0;
-    throw ConfigError(origin_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
-  }
-
-  // Rejects keys the map does not know: a typo must not silently fall back to a default.
-  void only(const YAML::Node& map, const std::string& where,
-            const std::set<std::string>& keys) const {
-    if (!map.IsMap())
-      fail(map, where + " must be a mapping");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (!keys.contains(key))
-        fail(kv.first, "unknown key \"" + where + (where.empty() ? "" : ".") + key + "\"");
-    }
-  }
-
-  template <typename T>
-  void get(const YAML::Node& map, const std::string& key, const std::string& path, T& out) const {
-    const YAML::Node n = map[key];
-    if (!n)
-      return;
-    try {
-      out = n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(n, path + ": \"" + YAML::Dump(n) + "\" is not a valid value");
-    }
-  }
-
-  void millis(const YAML::Node& map, const std::string& key, const std::string& path,
-              booth::Millis& out) const {
-    long v = out.count();
-    get(map, key, path, v);
-    out = booth::Millis(v);
-  }
-
- private:
-  std::string origin_;
-};
-
-}  // namespace
 
 DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
-  Reader r(origin);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": not YAML: " + e.msg);
-  }
+  config::YamlReader r(origin);
+  const YAML::Node root = r.parse(text);
   DaemonConfig c;
-  if (!root || root.IsNull())
-    throw ConfigError(origin + ": the file is empty");
   r.only(root, "",
          {"appliance_id", "spool_dir", "cameras", "gpio", "scan", "prompts", "exit_after_scans"});
   r.get(root, "appliance_id", "appliance_id", c.appliance_id);
@@ -122,18 +64,13 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   try {
     c.session.check();
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(origin + ": " + e.what());
+    r.fail(e.what());
   }
   return c;
 }
 
 DaemonConfig loadConfig(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw ConfigError(path.string() + ": cannot open the configuration file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parseConfig(s.str(), path.string());
+  return parseConfig(config::readConfigFile(path), path.string());
 }
 
 }  // namespace bodybooth::daemon

@@ -4,18 +4,15 @@
 
 #include <filesystem>
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "appliance/booth/session.hpp"
+#include "common/config/yaml_reader.hpp"
 
 namespace bodybooth::daemon {
 
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using config::ConfigError;
 
 struct DaemonConfig {
   std::string appliance_id = "booth";

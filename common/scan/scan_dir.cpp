@@ -59,11 +59,15 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0)
     throwErrno("cannot rename into", path);
-  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  Fd dir(::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
-  if (dir.get() >= 0) {
-    ::fsync(dir.get());
-  }
+  syncDirectory(path.has_parent_path() ? path.parent_path() : fs::path("."));
+}
+
+void syncDirectory(const fs::path& dir) {
+  Fd fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (fd.get() < 0)
+    throwErrno("cannot open the directory", dir);
+  if (::fsync(fd.get()) != 0)
+    throwErrno("cannot fsync the directory", dir);
 }
 
 void writeManifest(const fs::path& scan_dir, const Manifest& manifest) {

@@ -14,6 +14,9 @@ inline constexpr const char* kManifestFile = "manifest.json";
 
 // Writes `bytes` to `path` atomically; throws std::runtime_error naming the path.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+// fsyncs a directory, so that renames and new entries in it survive a crash; throws
+// std::runtime_error naming the directory.
+void syncDirectory(const std::filesystem::path& dir);
 
 void writeManifest(const std::filesystem::path& scan_dir, const Manifest& manifest);
 // Throws ScanFormatError naming the file and the field that is wrong.

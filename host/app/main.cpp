@@ -1,10 +1,14 @@
 // bodybooth-host: the host's command line. `calibrate` calibrates the two booth cameras from
 // one image of the cube each; `reconstruct` turns scan directories into body models; `track`
-// follows the arm joints through a video.
+// follows the arm joints through a video; `animate` drives a model by tracked angles; `serve`
+// receives scans from booths and reconstructs them.
+#include <pthread.h>
+#include <systemd/sd-daemon.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -17,6 +21,7 @@
 #include "host/motion/animate.hpp"
 #include "host/motion/track.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "host/server/server.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -100,6 +105,34 @@ int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_pa
   return failed;
 }
 
+int serveBooths(const fs::path& config_path) {
+  const server::ServerConfig config = server::loadServerConfig(config_path);
+  server::ScanStore store(config.store_dir);
+  server::Server srv(config, store);
+  // SIGTERM and SIGINT stop it; the pending scans stay "received" and are done next start.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    if (sig != 0)
+      srv.stop();
+  });
+  std::printf("serving booths on %s:%u, scan store %s\n", config.listen_address.c_str(), srv.port(),
+              fs::absolute(config.store_dir).string().c_str());
+  std::fflush(stdout);
+  sd_notifyf(0, "READY=1\nSTATUS=serving on port %u", srv.port());
+  srv.run();
+  sd_notify(0, "STOPPING=1");
+  // Wake the waiter when the server stopped by itself (exit_after_scans).
+  pthread_kill(waiter.native_handle(), SIGTERM);
+  waiter.join();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,8 +187,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
 
+  fs::path serve_config = "/etc/bodybooth/host.yaml";
+  CLI::App* serve = app.add_subcommand(
+      "serve",
+      "serve booths: receive their scans over TLS into the scan store and reconstruct each one");
+  serve->add_option("--config", serve_config, "configuration file (commented YAML)")
+      ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (*serve)
+      return serveBooths(serve_config);
     if (*calibrate) {
       const calib::Cube cube = calib::loadCube(cube_path);
       std::vector<calib::CameraCalibration> cameras;

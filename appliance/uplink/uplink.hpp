@@ -1,0 +1,75 @@
+// The booth's store-and-forward uplink to the host (DESIGN.md "Data flow"). Scan packages
+// wait in the spool directory, complete ones under their scan id (the session renames them
+// into place); the uplink sends the oldest, waits for the host's acknowledgement and only
+// then deletes it, so a scan survives any crash or lost connection and is sent again until
+// the host has it (the host stores each scan id once). A package the host rejects as
+// invalid is moved to spool/rejected/ with the reason beside it.
+//
+// The link is TLS with mutual certificates; it reconnects with exponential backoff (with
+// jitter) and sends heartbeats, and drops a host that stays silent. Requests from the host
+// (status, parameters, refresh, scan) go to a handler, which answers when it can.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "common/link/tls.hpp"
+#include "common/wire/frame.hpp"
+
+namespace bodybooth::uplink {
+
+struct UplinkConfig {
+  std::string host;  // name or address of the host server
+  uint16_t port = 7410;
+  link::TlsFiles tls;
+  std::string booth_id;  // must equal the CN of tls.cert
+  std::filesystem::path spool_dir;
+  std::chrono::milliseconds heartbeat{5000};
+  std::chrono::milliseconds idle_timeout{15000};  // host silent this long: reconnect
+  std::chrono::milliseconds ack_timeout{60000};   // a package unacknowledged this long: reconnect
+  std::chrono::milliseconds backoff_min{250};
+  std::chrono::milliseconds backoff_max{30000};
+  void check() const;  // throws std::invalid_argument naming the field
+};
+
+// Answers one request from the host; `reply` may be called later and from any thread.
+using RequestHandler =
+    std::function<void(const wire::v1::Request&, std::function<void(wire::v1::Reply)> reply)>;
+
+struct UplinkStats {
+  bool connected = false;
+  int connections = 0;  // handshakes that succeeded
+  int uploaded = 0;     // packages acknowledged
+  int rejected = 0;
+  std::string last_error;
+};
+
+class Uplink {
+ public:
+  // Throws link::TlsError for unreadable certificates and std::invalid_argument for a bad
+  // configuration; starts no thread.
+  Uplink(UplinkConfig config, RequestHandler handler);
+  ~Uplink();
+  Uplink(const Uplink&) = delete;
+  Uplink& operator=(const Uplink&) = delete;
+
+  void start();  // the uplink's own thread
+  void stop();   // waits for the thread; the spool keeps what was not acknowledged
+  void wake();   // a package was spooled: send it now rather than at the next poll
+  UplinkStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The complete packages waiting in a spool directory, oldest first.
+std::vector<std::filesystem::path> spooledPackages(const std::filesystem::path& spool_dir);
+
+}  // namespace bodybooth::uplink

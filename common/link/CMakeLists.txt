@@ -1,0 +1,3 @@
+bodybooth_library(bodybooth_link
+  SOURCES tls.cpp connection.cpp
+  DEPS bodybooth_wire bodybooth::asio)

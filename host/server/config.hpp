@@ -1,0 +1,35 @@
+// `bodybooth-host serve`'s configuration: a commented YAML file (host/server/host.yaml is the
+// documented default), checked on load; every error names the file, the line and the key.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "common/config/yaml_reader.hpp"
+#include "common/link/tls.hpp"
+
+namespace bodybooth::server {
+
+namespace asio = boost::asio;
+
+struct ServerConfig {
+  std::string host_id = "host";
+  std::string listen_address = "0.0.0.0";
+  uint16_t port = 7410;                           // 0 = any free port (tests; see port_file)
+  std::filesystem::path port_file;                // the bound port is written here when set
+  std::filesystem::path store_dir;                // the scan store (required)
+  std::filesystem::path cameras;                  // camera file from `calibrate` (required)
+  link::TlsFiles tls;                             // required
+  int workers = 1;                                // scans reconstructed in parallel
+  bool textured = true;                           // texture-map scans that carry colour images
+  std::filesystem::path control_socket;           // local control socket ("" = none)
+  std::chrono::milliseconds idle_timeout{15000};  // a booth silent this long is dropped
+  int exit_after_scans = 0;  // 0 = serve until stopped; N = stop after N reconstructions
+};
+
+ServerConfig parseServerConfig(const std::string& yaml, const std::string& origin);
+ServerConfig loadServerConfig(const std::filesystem::path& path);
+
+}  // namespace bodybooth::server

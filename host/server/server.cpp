@@ -1,0 +1,219 @@
+#include "host/server/server.hpp"
+
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/detached.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <chrono>
+#include <fstream>
+
+#include "common/log/log.hpp"
+#include "common/wire/package.hpp"
+#include "host/pipeline/reconstruct_scan.hpp"
+
+namespace bodybooth::server {
+namespace fs = std::filesystem;
+using asio::use_awaitable;
+namespace v1 = wire::v1;
+
+struct Server::Booth {
+  std::string id;
+  std::shared_ptr<link::Connection> conn;
+  bool storing = false;  // one package at a time: the booth waits for each acknowledgement
+};
+
+Server::Server(ServerConfig config, ScanStore& store)
+    : config_(std::move(config)),
+      store_(store),
+      tls_(link::makeContext(config_.tls, true)),
+      acceptor_(io_),
+      store_pool_(2) {
+  cameras_ = camera::readCameras(config_.cameras);
+  const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config_.listen_address),
+                                         config_.port);
+  try {
+    acceptor_.open(endpoint.protocol());
+    acceptor_.set_option(asio::socket_base::reuse_address(true));
+    acceptor_.bind(endpoint);
+    acceptor_.listen();
+  } catch (const boost::system::system_error& e) {
+    throw std::runtime_error("cannot listen on " + config_.listen_address + ":" +
+                             std::to_string(config_.port) + ": " + e.code().message());
+  }
+  port_ = acceptor_.local_endpoint().port();
+  if (!config_.port_file.empty()) {
+    std::ofstream(config_.port_file) << port_ << "\n";
+  }
+}
+
+Server::~Server() {
+  stop();
+  for (auto& t : workers_) {
+    if (t.joinable())
+      t.join();
+  }
+  store_pool_.join();
+}
+
+void Server::stop() {
+  stopping_ = true;
+  work_ready_.notify_all();
+  io_.stop();
+}
+
+void Server::run() {
+  for (int i = 0; i < config_.workers; ++i) {
+    workers_.emplace_back([this] { reconstructLoop(); });
+  }
+  asio::co_spawn(io_, accept(), asio::detached);
+  BB_LOG(server, Info) << "serving booths on " << config_.listen_address << ":" << port_
+                       << ", store " << store_.root().string();
+  io_.run();
+  stop();
+  for (auto& t : workers_) {
+    t.join();
+  }
+  workers_.clear();
+}
+
+asio::awaitable<void> Server::accept() {
+  while (!stopping_) {
+    asio::ip::tcp::socket socket = co_await acceptor_.async_accept(use_awaitable);
+    boost::system::error_code ec;
+    socket.set_option(asio::ip::tcp::no_delay(true), ec);
+    auto conn = std::make_shared<link::Connection>(link::TlsStream(std::move(socket), tls_),
+                                                   wire::Limits{}, config_.idle_timeout);
+    asio::co_spawn(io_, serve(conn), asio::detached);
+  }
+}
+
+asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
+  std::string remote = "?";
+  boost::system::error_code ec;
+  const auto ep = conn->stream().lowest_layer().remote_endpoint(ec);
+  if (!ec)
+    remote = ep.address().to_string() + ":" + std::to_string(ep.port());
+  std::shared_ptr<Booth> booth;
+  const std::string why = co_await conn->run(asio::ssl::stream_base::server, [&, this](
+                                                                                 v1::Frame& frame) {
+    if (!booth) {
+      // The first frame says who is calling; its certificate must agree.
+      if (frame.body_case() != v1::Frame::kHello) {
+        conn->fail("the first frame must be hello, not " + std::string(wire::kindOf(frame)));
+        return;
+      }
+      const std::string& id = frame.hello().booth_id();
+      if (id.empty() || id != conn->peer()) {
+        conn->fail("booth id \"" + id + "\" does not match its certificate (CN \"" + conn->peer() +
+                   "\")");
+        return;
+      }
+      if (auto old = booths_.find(id); old != booths_.end())
+        old->second->conn->close("replaced by a new connection from the same booth");
+      booth = std::make_shared<Booth>(Booth{id, conn});
+      booths_[id] = booth;
+      v1::Frame welcome;
+      welcome.mutable_welcome()->set_host_id(config_.host_id);
+      welcome.mutable_welcome()->set_software(std::string("bodybooth-host ") + BODYBOOTH_VERSION);
+      conn->send(welcome);
+      BB_LOG(server, Info) << "booth " << id << " connected from " << remote;
+      return;
+    }
+    onFrame(booth, frame);
+  });
+  if (booth) {
+    if (auto it = booths_.find(booth->id); it != booths_.end() && it->second == booth)
+      booths_.erase(it);
+    BB_LOG(server, Info) << "booth " << booth->id << " disconnected: " << why;
+  } else {
+    BB_LOG(server, Warning) << "connection from " << remote << " refused: " << why;
+  }
+}
+
+void Server::onFrame(const std::shared_ptr<Booth>& booth, v1::Frame& frame) {
+  switch (frame.body_case()) {
+    case v1::Frame::kHeartbeat:
+      booth->conn->send(frame);  // echoed: the booth's watchdog needs frames too
+      return;
+    case v1::Frame::kPackage: {
+      if (booth->storing) {
+        booth->conn->fail("a second package before the first was acknowledged");
+        return;
+      }
+      try {
+        wire::checkPackage(frame.package());
+      } catch (const wire::WireError& e) {
+        BB_LOG(server, Warning) << "booth " << booth->id << ": rejected: " << e.what();
+        v1::Frame reject;
+        reject.mutable_reject()->set_scan_id(frame.package().scan_id());
+        reject.mutable_reject()->set_reason(e.what());
+        booth->conn->send(reject);
+        return;
+      }
+      booth->storing = true;
+      asio::co_spawn(io_, store(booth, std::move(*frame.mutable_package())), asio::detached);
+      return;
+    }
+    case v1::Frame::kReply:
+    case v1::Frame::kError:
+      BB_LOG(server, Info) << "booth " << booth->id << ": " << wire::kindOf(frame)
+                           << (frame.has_error() ? ": " + frame.error().reason() : "");
+      return;
+    default:
+      booth->conn->fail("unexpected " + std::string(wire::kindOf(frame)) + " frame");
+  }
+}
+
+asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackage package) {
+  auto io = co_await asio::this_coro::executor;
+  std::string error;
+  PutResult result = PutResult::Stored;
+  co_await asio::post(store_pool_, use_awaitable);
+  try {
+    result = store_.put(package, booth->id);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  co_await asio::post(io, use_awaitable);
+  booth->storing = false;
+  if (!error.empty()) {
+    // Not acknowledged: the booth keeps the scan and sends it again later.
+    BB_LOG(server, Error) << "booth " << booth->id << ": " << error;
+    booth->conn->fail("the host cannot store the scan now");
+    co_return;
+  }
+  BB_LOG(server, Info) << "booth " << booth->id << ": scan " << package.scan_id()
+                       << (result == PutResult::Stored ? " stored" : " already stored");
+  v1::Frame ack;
+  ack.mutable_ack()->set_scan_id(package.scan_id());
+  ack.mutable_ack()->set_already_stored(result == PutResult::AlreadyStored);
+  booth->conn->send(ack);
+  if (result == PutResult::Stored)
+    work_ready_.notify_one();
+}
+
+void Server::reconstructLoop() {
+  pipeline::ReconstructOptions options;
+  options.textured = config_.textured;
+  while (!stopping_) {
+    std::optional<ScanRecord> next = store_.claimNext();
+    if (!next) {
+      std::unique_lock lock(work_mutex_);
+      work_ready_.wait_for(lock, std::chrono::seconds(1));
+      continue;
+    }
+    const pipeline::ScanReport r =
+        pipeline::reconstructScan(store_.dirOf(next->scan_id), cameras_, options);
+    store_.finish(next->scan_id, r.ok, r.error);
+    if (r.ok) {
+      BB_LOG(server, Info) << "scan " << next->scan_id << " reconstructed in " << r.seconds
+                           << " s: " << store_.dirOf(next->scan_id).string() << "/model.wrl";
+    } else {
+      BB_LOG(server, Warning) << "scan " << next->scan_id << " failed: " << r.error;
+    }
+    if (config_.exit_after_scans > 0 && ++finished_ >= config_.exit_after_scans)
+      asio::post(io_, [this] { stop(); });
+  }
+}
+
+}  // namespace bodybooth::server

@@ -1,0 +1,63 @@
+// `bodybooth-host serve`: accepts booths over TLS with mutual certificates, stores each scan
+// package they upload (acknowledging only once it is durable), and reconstructs new scans
+// in a pool of workers, recording each one's status in the store's index. One io thread
+// serves every booth; storing and reconstructing run on their own threads, so a slow disk or
+// a long reconstruction never stalls another booth's link.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/thread_pool.hpp>
+
+#include "common/camera/camera.hpp"
+#include "common/link/connection.hpp"
+#include "host/server/config.hpp"
+#include "host/server/store.hpp"
+
+namespace bodybooth::server {
+
+namespace asio = boost::asio;
+
+class Server {
+ public:
+  // Binds the listening socket and loads the cameras and TLS files; throws naming what is
+  // wrong. Nothing is served until run().
+  Server(ServerConfig config, ScanStore& store);
+  ~Server();
+
+  void run();   // until stop() (or exit_after_scans reconstructions)
+  void stop();  // thread-safe and signal-safe to call from another thread
+  uint16_t port() const { return port_; }
+
+ private:
+  struct Booth;
+  asio::awaitable<void> accept();
+  asio::awaitable<void> serve(std::shared_ptr<link::Connection> conn);
+  void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);
+  asio::awaitable<void> store(std::shared_ptr<Booth> booth, wire::v1::ScanPackage package);
+  void reconstructLoop();
+
+  ServerConfig config_;
+  ScanStore& store_;
+  std::map<std::string, camera::Camera> cameras_;
+  asio::io_context io_;
+  asio::ssl::context tls_;
+  asio::ip::tcp::acceptor acceptor_;
+  asio::thread_pool store_pool_;
+  uint16_t port_ = 0;
+  std::map<std::string, std::shared_ptr<Booth>> booths_;  // by booth id (io thread only)
+
+  std::vector<std::thread> workers_;
+  std::mutex work_mutex_;
+  std::condition_variable work_ready_;
+  std::atomic<bool> stopping_{false};
+  std::atomic<int> finished_{0};
+};
+
+}  // namespace bodybooth::server

@@ -1,0 +1,230 @@
+#include "host/server/store.hpp"
+
+#include <chrono>
+#include <random>
+
+#include "common/log/log.hpp"
+#include "common/scan/manifest.hpp"
+#include "common/scan/scan_dir.hpp"
+#include "common/wire/package.hpp"
+
+namespace bodybooth::server {
+namespace fs = std::filesystem;
+namespace {
+
+int64_t nowUnixMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// A prepared statement, finalised on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
+      throw StoreError(std::string("scan index: ") + sqlite3_errmsg(db));
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& bind(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  // True while there is a row.
+  bool step() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW)
+      return true;
+    if (rc != SQLITE_DONE)
+      throw StoreError(std::string("scan index: ") + sqlite3_errmsg(db_));
+    return false;
+  }
+  std::string text(int col) const {
+    const auto* t = sqlite3_column_text(stmt_, col);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
+  ScanRecord record() const { return {text(0), text(1), text(2), text(3), integer(4), integer(5)}; }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+constexpr const char* kColumns = "scan_id, booth_id, status, error, received_unix_ms, bytes";
+
+}  // namespace
+
+ScanStore::ScanStore(fs::path root) : root_(std::move(root)) {
+  std::error_code ec;
+  fs::create_directories(root_ / "scans", ec);
+  fs::create_directories(root_ / ".incoming", ec);
+  if (ec)
+    throw StoreError("scan store " + root_.string() + ": cannot create it: " + ec.message());
+  const fs::path index = root_ / "index.sqlite";
+  if (sqlite3_open_v2(index.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw StoreError(index.string() + ": cannot open the scan index: " + why);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=FULL");
+  exec(
+      "CREATE TABLE IF NOT EXISTS scans ("
+      " scan_id TEXT PRIMARY KEY, booth_id TEXT NOT NULL, status TEXT NOT NULL,"
+      " error TEXT NOT NULL DEFAULT '', received_unix_ms INTEGER NOT NULL,"
+      " bytes INTEGER NOT NULL, finished_unix_ms INTEGER)");
+  recover();
+}
+
+ScanStore::~ScanStore() {
+  sqlite3_close(db_);
+}
+
+void ScanStore::exec(const char* sql) const {
+  char* message = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &message) != SQLITE_OK) {
+    const std::string why = message ? message : "unknown error";
+    sqlite3_free(message);
+    throw StoreError((root_ / "index.sqlite").string() + ": " + why);
+  }
+}
+
+void ScanStore::recover() {
+  for (const auto& e : fs::directory_iterator(root_ / ".incoming")) {
+    fs::remove_all(e.path());
+  }
+  std::lock_guard lock(db_mutex_);
+  for (const auto& e : fs::directory_iterator(root_ / "scans")) {
+    const std::string id = e.path().filename().string();
+    if (!e.is_directory() || !scan::isUuid(id))
+      continue;
+    Statement q(db_, "SELECT 1 FROM scans WHERE scan_id = ?");
+    if (q.bind(1, id).step())
+      continue;
+    int64_t bytes = 0;
+    for (const auto& f : fs::recursive_directory_iterator(e.path())) {
+      if (f.is_regular_file())
+        bytes += static_cast<int64_t>(f.file_size());
+    }
+    Statement ins(db_,
+                  "INSERT INTO scans (scan_id, booth_id, status, received_unix_ms, bytes)"
+                  " VALUES (?, '', 'received', ?, ?)");
+    ins.bind(1, id).bind(2, nowUnixMs()).bind(3, bytes).step();
+    BB_LOG(store, Warning) << "scan " << id << " was stored but not indexed: indexed now";
+  }
+  exec("UPDATE scans SET status = 'received' WHERE status = 'reconstructing'");
+}
+
+fs::path ScanStore::dirOf(const std::string& scan_id) const {
+  return root_ / "scans" / scan_id;
+}
+
+void ScanStore::insert(const std::string& scan_id, const std::string& booth_id, int64_t bytes) {
+  std::lock_guard lock(db_mutex_);
+  Statement ins(db_,
+                "INSERT OR IGNORE INTO scans (scan_id, booth_id, status, received_unix_ms, bytes)"
+                " VALUES (?, ?, 'received', ?, ?)");
+  ins.bind(1, scan_id).bind(2, booth_id).bind(3, nowUnixMs()).bind(4, bytes).step();
+}
+
+PutResult ScanStore::put(const wire::v1::ScanPackage& package, const std::string& booth_id) {
+  const std::string& id = package.scan_id();
+  // Two deliveries of one scan (a booth that reconnected while its first upload was still
+  // being written) take turns; the second finds the first's scan.
+  std::unique_lock claim(claims_mutex_);
+  claims_changed_.wait(claim, [&] { return !writing_.contains(id); });
+  const fs::path final_dir = dirOf(id);
+  int64_t bytes = 0;
+  for (const auto& f : package.files()) {
+    bytes += static_cast<int64_t>(f.data().size());
+  }
+  if (fs::exists(final_dir)) {
+    claim.unlock();
+    insert(id, booth_id, bytes);  // a crash between rename and index
+    return PutResult::AlreadyStored;
+  }
+  writing_.insert(id);
+  claim.unlock();
+  struct Release {
+    ScanStore& s;
+    const std::string& id;
+    ~Release() {
+      std::lock_guard l(s.claims_mutex_);
+      s.writing_.erase(id);
+      s.claims_changed_.notify_all();
+    }
+  } release{*this, id};
+
+  std::random_device rd;
+  const fs::path work = root_ / ".incoming" / (id + "-" + std::to_string(rd()));
+  try {
+    wire::writePackage(package, work);
+    fs::rename(work, final_dir);
+    scan::syncDirectory(root_ / "scans");
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    fs::remove_all(work, ignored);
+    throw StoreError("scan " + id + ": cannot store it: " + e.what());
+  }
+  insert(id, booth_id, bytes);
+  return PutResult::Stored;
+}
+
+std::optional<ScanRecord> ScanStore::find(const std::string& scan_id) const {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_, (std::string("SELECT ") + kColumns + " FROM scans WHERE scan_id = ?").c_str());
+  if (q.bind(1, scan_id).step())
+    return q.record();
+  return std::nullopt;
+}
+
+std::vector<ScanRecord> ScanStore::list() const {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_,
+              (std::string("SELECT ") + kColumns + " FROM scans ORDER BY received_unix_ms, scan_id")
+                  .c_str());
+  std::vector<ScanRecord> out;
+  while (q.step()) {
+    out.push_back(q.record());
+  }
+  return out;
+}
+
+std::optional<ScanRecord> ScanStore::claimNext() {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_, (std::string("UPDATE scans SET status = 'reconstructing' WHERE scan_id = ("
+                                " SELECT scan_id FROM scans WHERE status = 'received'"
+                                " ORDER BY received_unix_ms, scan_id LIMIT 1) RETURNING ") +
+                    kColumns)
+                       .c_str());
+  std::optional<ScanRecord> r;
+  if (q.step())
+    r = q.record();
+  while (q.step()) {
+  }
+  return r;
+}
+
+void ScanStore::finish(const std::string& scan_id, bool ok, const std::string& error) {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_,
+              "UPDATE scans SET status = ?, error = ?, finished_unix_ms = ? WHERE scan_id = ?");
+  q.bind(1, std::string(ok ? "done" : "failed"))
+      .bind(2, error)
+      .bind(3, nowUnixMs())
+      .bind(4, scan_id);
+  q.step();
+}
+
+}  // namespace bodybooth::server

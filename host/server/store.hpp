@@ -1,0 +1,78 @@
+// The host's scan store: root/scans/<scan_id>/ holds each scan package as it arrived (and,
+// once reconstructed, its model, measurements and previews); root/index.sqlite indexes them
+// with the booth they came from and their status. Thread-safe.
+//
+// A package is written under root/.incoming/, every file and directory fsynced, then renamed
+// into scans/ and indexed: put() returns only when the scan survives a crash, which is when
+// the server acknowledges it. A scan id already in the store is not written again
+// (redelivery after a lost acknowledgement), so each scan is stored exactly once.
+#pragma once
+
+#include <sqlite3.h>
+
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/wire/frame.hpp"
+
+namespace bodybooth::server {
+
+// received → reconstructing → done | failed
+struct ScanRecord {
+  std::string scan_id;
+  std::string booth_id;
+  std::string status;
+  std::string error;  // for failed: "<step>: <reason>"
+  int64_t received_unix_ms = 0;
+  int64_t bytes = 0;
+};
+
+enum class PutResult { Stored, AlreadyStored };
+
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ScanStore {
+ public:
+  // Opens (or creates) the store and recovers from a crash: half-written packages are
+  // removed, scans renamed into place but not yet indexed are indexed, and scans left
+  // "reconstructing" go back to "received".
+  explicit ScanStore(std::filesystem::path root);
+  ~ScanStore();
+  ScanStore(const ScanStore&) = delete;
+  ScanStore& operator=(const ScanStore&) = delete;
+
+  // `package` must have passed wire::checkPackage. Throws StoreError (disk full, …).
+  PutResult put(const wire::v1::ScanPackage& package, const std::string& booth_id);
+
+  std::optional<ScanRecord> find(const std::string& scan_id) const;
+  std::vector<ScanRecord> list() const;  // oldest first
+  // The oldest "received" scan, now marked "reconstructing"; nothing when there is none.
+  std::optional<ScanRecord> claimNext();
+  void finish(const std::string& scan_id, bool ok, const std::string& error);
+
+  std::filesystem::path dirOf(const std::string& scan_id) const;
+  const std::filesystem::path& root() const { return root_; }
+
+ private:
+  void exec(const char* sql) const;
+  void insert(const std::string& scan_id, const std::string& booth_id, int64_t bytes);
+  void recover();
+
+  std::filesystem::path root_;
+  sqlite3* db_ = nullptr;
+  mutable std::mutex db_mutex_;
+  std::mutex claims_mutex_;
+  std::condition_variable claims_changed_;
+  std::set<std::string> writing_;  // scan ids being written by put()
+};
+
+}  // namespace bodybooth::server
