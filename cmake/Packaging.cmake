@@ -1,12 +1,19 @@
 # Debian packages (CPack): bodybooth-appliance (the daemon, the CLI, the systemd unit, the
 # commented default configuration, a system user in the gpio and video groups) and
-# bodybooth-host (the CLI). Library dependencies come from dpkg-shlibdeps.
+# bodybooth-host (the CLI, bodybooth-certs, the server's unit and configuration, a system
+# user and its data directory). Library dependencies come from dpkg-shlibdeps.
 #   cmake --preset release && cmake --build --preset release && (cd build/release && cpack)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service
         DESTINATION lib/systemd/system COMPONENT appliance)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.yaml
         DESTINATION /etc/bodybooth COMPONENT appliance)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/bodybooth COMPONENT appliance)
+if(BODYBOOTH_BUILD_HOST)
+  install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodybooth-host.service
+          DESTINATION lib/systemd/system COMPONENT host)
+  install(FILES ${PROJECT_SOURCE_DIR}/systemd/host.yaml DESTINATION /etc/bodybooth COMPONENT host)
+  install(PROGRAMS ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs DESTINATION bin COMPONENT host)
+endif()
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
@@ -32,6 +39,9 @@ set(CPACK_DEBIAN_APPLIANCE_PACKAGE_DEPENDS "${bodybooth_board_libs}adduser, proc
 set(CPACK_DEBIAN_APPLIANCE_PACKAGE_CONTROL_EXTRA
     "${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postrm")
 set(CPACK_DEBIAN_HOST_PACKAGE_NAME bodybooth-host)
+set(CPACK_DEBIAN_HOST_PACKAGE_DEPENDS "adduser, openssl, systemd")
+set(CPACK_DEBIAN_HOST_PACKAGE_CONTROL_EXTRA
+    "${PROJECT_SOURCE_DIR}/cmake/packaging/host/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/host/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/host/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/host/postrm")
 set(CPACK_COMPONENT_HOST_DESCRIPTION
     "bodybooth host: calibration, reconstruction, measurement, tracking and animation")
 if(BODYBOOTH_BUILD_HOST)

@@ -30,6 +30,44 @@ scan:
   max_retries: 2            # re-prompts of a step whose capture or pose check failed
   idle_refresh_ms: 30000    # background plates are refreshed this often while idle
 
+# On-device vision: the thesis's thresholds (§3.2.1, §4, §5). The host can change any of these
+# while the booth runs: `bodybooth-host booth booth-1 set segmentation.chroma_threshold 9`.
+segmentation:
+  prefilter_px: 3           # box filter on frame and plate before the distortions (odd; 1 = off)
+  alpha_low: 0.5            # brightness distortion α below this: subject (darker than a shadow)
+  alpha_high: 1.5           # α above this: subject (brighter than a highlight)
+  chroma_threshold: 8.0     # chromaticity distortion above this: subject
+  booth_shadow: true        # discount the curtain's shadows
+  coverage: 0.5             # boundary pixels: subject when the linear-mix coverage reaches this
+silhouette:
+  open_px: 3                # opening, then closing, square elements (odd; 1 = off)
+  close_px: 3
+  min_area_fraction: 0.01   # a smaller largest region is "no subject"
+  cut_row: ~                # a fixed cut line (px); ~ = the top of the leg gap, per person
+joints:
+  contour_t_arm: 0.035      # boundary corners: T_arm, T_d as fractions of the body height…
+  contour_t_d: 0.008
+  contour_t_angle_deg: 160  # …and T_angle
+  skeleton_t_arm: 0.03      # arm skeleton corners, the same
+  skeleton_t_d: 0.01
+  skeleton_t_angle_deg: 165
+keep_colour: true           # ship colour images for texture mapping (false: silhouettes only)
+
+# The link to the host server (TLS with certificates from `bodybooth-certs`). Without this
+# section scans stay in the spool. The booth's certificate must name appliance_id.
+# uplink:
+#   host: bodybooth-host.local   # name or address of the host server
+#   port: 7410
+#   ca: /etc/bodybooth/pki/ca.crt
+#   cert: /etc/bodybooth/pki/booth-1.crt
+#   key: /etc/bodybooth/pki/booth-1.key
+#   heartbeat_ms: 5000           # the host drops a booth silent for its idle_timeout_ms
+#   idle_timeout_ms: 15000       # a host silent this long: reconnect
+#   ack_timeout_ms: 60000        # a scan unacknowledged this long: reconnect and resend
+#   backoff_min_ms: 250          # reconnects back off from this…
+#   backoff_max_ms: 30000        # …doubling up to this
+#   drain_ms: 30000              # with exit_after_scans: wait this long for delivery
+
 # A shell command per step to prompt the subject (audio, a display); "" = LEDs only.
 prompts:
   tpose: ""

@@ -91,10 +91,24 @@ if(BODYBOOTH_BUILD_HOST)
          nlohmann_json::nlohmann_json)
 
   bodybooth_test(host_server_test
-    SOURCES host/server/store_test.cpp host/server/link_test.cpp
+    SOURCES host/server/store_test.cpp host/server/link_test.cpp host/server/config_test.cpp
     DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
   target_compile_definitions(host_server_test PRIVATE
-    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
+    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
+    BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
+
+  if(NOT CMAKE_CROSSCOMPILING)
+    add_test(NAME cli.booth_end_to_end
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/booth_end_to_end.sh
+                     $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>
+                     ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
+                     ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-e2e)
+    set_tests_properties(cli.booth_end_to_end PROPERTIES TIMEOUT 600)
+    add_test(NAME cli.systemd_verify_host
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
+                     ${PROJECT_SOURCE_DIR}/systemd/bodybooth-host.service
+                     $<TARGET_FILE:bodybooth-host> ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd-host)
+  endif()
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)
   add_test(NAME cli.host_calibrate_sample

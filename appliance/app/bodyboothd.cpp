@@ -1,23 +1,32 @@
 // bodyboothd: the appliance daemon. Waits for the button, runs the scan state machine and
-// spools each scan package; refreshes the background plates while idle; reloads its
-// configuration on SIGHUP and stops on SIGTERM; talks to systemd (Type=notify, watchdog).
+// spools each scan package, which the uplink delivers to the host; refreshes the background
+// plates while idle; answers the host's requests (status, parameters, background refresh,
+// scan); reloads its configuration on SIGHUP and stops on SIGTERM; talks to systemd
+// (Type=notify, watchdog).
 #include <systemd/sd-daemon.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <deque>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "appliance/booth/fakes.hpp"
 #include "appliance/booth/session.hpp"
 #include "appliance/daemon/config.hpp"
 #include "appliance/daemon/lines.hpp"
+#include "appliance/daemon/parameters.hpp"
+#include "appliance/uplink/uplink.hpp"
 #include "common/log/log.hpp"
 #include "common/sys/memory.hpp"
 
 namespace {
 using namespace bodybooth;
+namespace v1 = wire::v1;
+using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_reload{false};
@@ -28,18 +37,65 @@ void onSignal(int sig) {
   g_interrupt = true;
 }
 
+// The host's requests, handed from the uplink's thread to the daemon's loop, which applies
+// them between scans. Status is answered at once from the last published state.
+class Requests {
+ public:
+  struct Pending {
+    v1::Request request;
+    std::function<void(v1::Reply)> reply;
+  };
+  void push(Pending p) {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(std::move(p));
+  }
+  std::optional<Pending> pop() {
+    std::lock_guard lock(mutex_);
+    if (queue_.empty())
+      return std::nullopt;
+    Pending p = std::move(queue_.front());
+    queue_.pop_front();
+    return p;
+  }
+  void publish(const v1::Status& status) {
+    std::lock_guard lock(mutex_);
+    status_ = status;
+  }
+  v1::Status status() const {
+    std::lock_guard lock(mutex_);
+    return status_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::deque<Pending> queue_;
+  v1::Status status_;
+};
+
 // One booth: its backends and its session, built from a configuration.
 struct Booth {
   daemon::DaemonConfig config;
+  std::string yaml;  // the running configuration, as text (parameters change it)
   std::unique_ptr<booth::ReplayCameras> cameras;
   std::unique_ptr<daemon::TimedScriptLines> lines;
   std::unique_ptr<daemon::CommandPrompter> prompter;
   std::unique_ptr<booth::ScanSession> session;
+  std::unique_ptr<uplink::Uplink> link;
 
-  void build(const daemon::DaemonConfig& c, bool keep_lines) {
+  void build(const daemon::DaemonConfig& c, std::string text, bool keep_lines,
+             const uplink::RequestHandler& handler) {
+    auto next_cameras = std::make_unique<booth::ReplayCameras>(
+        booth::ReplayCameras::captureDirectory(c.replay_dir));
+    if (!link || !c.uplink || !config.uplink || !(*c.uplink == *config.uplink)) {
+      link.reset();  // stops the old link; the spool keeps what it had not delivered
+      if (c.uplink) {
+        link = std::make_unique<uplink::Uplink>(*c.uplink, handler);
+        link->start();
+      }
+    }
     config = c;
-    cameras = std::make_unique<booth::ReplayCameras>(
-        booth::ReplayCameras::captureDirectory(config.replay_dir));
+    yaml = std::move(text);
+    cameras = std::move(next_cameras);
     if (!keep_lines || !lines) {
       lines = std::make_unique<daemon::TimedScriptLines>(config.script_presses_ms,
                                                          booth::Millis(200), g_interrupt);
@@ -63,70 +119,222 @@ const char* outcomeName(booth::Outcome o) {
   return "?";
 }
 
-int run(const std::filesystem::path& config_path) {
-  Booth b;
-  try {
-    b.build(daemon::loadConfig(config_path), false);
-  } catch (const std::exception& e) {
-    std::cerr << "bodyboothd: " << e.what() << "\n";
-    return 1;
-  }
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sigaction(SIGHUP, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+class Daemon {
+ public:
+  explicit Daemon(std::filesystem::path config_path) : config_path_(std::move(config_path)) {}
 
-  uint64_t watchdog_us = 0;
-  const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
-  std::string error;
-  if (!b.session->refreshPlates(error)) {
-    BB_LOG(booth, Error) << error;
-  }
-  sd_notifyf(0, "READY=1\nSTATUS=idle, booth %s", b.config.appliance_id.c_str());
-  BB_LOG(booth, Info) << "bodyboothd ready: booth " << b.config.appliance_id << ", spool "
-                      << b.config.session.spool_dir.string();
-  int scans = 0;
-  while (!g_stop) {
-    if (g_reload.exchange(false)) {
-      try {
-        b.build(daemon::loadConfig(config_path), true);
-        if (!b.session->refreshPlates(error)) {
-          BB_LOG(booth, Error) << error;
-        }
-        BB_LOG(booth, Info) << "configuration reloaded from " << config_path.string();
-        sd_notify(0, "STATUS=configuration reloaded");
-      } catch (const std::exception& e) {
-        BB_LOG(booth, Error) << "reload failed, keeping the running configuration: " << e.what();
-      }
+  int run() {
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigaction(SIGHUP, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    sigaction(SIGINT, &sa, nullptr);
+    std::signal(SIGPIPE, SIG_IGN);  // a host gone mid-write is an error code, not our end
+    try {
+      const std::string text = config::readConfigFile(config_path_);
+      b_.build(daemon::parseConfig(text, config_path_.string()), text, false, handler());
+    } catch (const std::exception& e) {
+      std::cerr << "bodyboothd: " << e.what() << "\n";
+      return 1;
     }
-    g_interrupt = false;
-    booth::Millis idle = b.config.idle_refresh;
-    if (watchdog)
-      idle = std::min(idle, booth::Millis(static_cast<long>(watchdog_us / 2000)));
-    const booth::SessionResult r = b.session->runOnce(idle);
-    if (watchdog)
-      sd_notify(0, "WATCHDOG=1");
-    if (r.outcome == booth::Outcome::NoPress)
-      continue;  // replayed plates never change: nothing to refresh
-    ++scans;
-    BB_LOG(booth, Info) << "scan " << scans << ": " << outcomeName(r.outcome)
-                        << (r.scan_dir.empty() ? "" : " → " + r.scan_dir.string())
-                        << (r.error.empty() ? "" : ": " + r.error);
-    std::cout << outcomeName(r.outcome) << " " << r.scan_dir.string()
-              << (r.error.empty() ? "" : " " + r.error) << std::endl;
-    sd_notifyf(0, "STATUS=%d scans, last %s", scans, outcomeName(r.outcome));
-    if (b.config.exit_after_scans > 0 && scans >= b.config.exit_after_scans)
-      break;
-    // A replayed booth starts its script again: plates first.
-    b.build(b.config, true);
-    if (!b.session->refreshPlates(error)) {
+
+    try {
+      for (const auto& p : booth::setAsideInterrupted(b_.config.session.spool_dir)) {
+        BB_LOG(booth, Warning) << "an interrupted scan was set aside: " << p.string();
+      }
+    } catch (const std::exception& e) {
+      BB_LOG(booth, Error) << "spool " << b_.config.session.spool_dir.string() << ": " << e.what();
+    }
+    uint64_t watchdog_us = 0;
+    const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
+    refreshPlates();
+    sd_notifyf(0, "READY=1\nSTATUS=idle, booth %s", b_.config.appliance_id.c_str());
+    BB_LOG(booth, Info) << "bodyboothd ready: booth " << b_.config.appliance_id << ", spool "
+                        << b_.config.session.spool_dir.string()
+                        << (b_.config.uplink ? ", uplink to " + b_.config.uplink->host + ":" +
+                                                   std::to_string(b_.config.uplink->port)
+                                             : ", no uplink (scans stay in the spool)");
+    publish("idle");
+    while (!g_stop) {
+      if (g_reload.exchange(false))
+        reload();
+      bool scan_requested = false;
+      while (auto p = requests_.pop()) {
+        scan_requested |= apply(*p);
+      }
+      g_interrupt = false;
+      // Short idle waits keep requests and the watchdog served; button edges queue meanwhile.
+      booth::Millis idle = booth::Millis(250);
+      if (watchdog)
+        idle = std::min(idle, booth::Millis(static_cast<long>(watchdog_us / 2000)));
+      booth::SessionResult r;
+      if (scan_requested) {
+        publish("scanning");
+        r = b_.session->runScan();
+      } else {
+        r = b_.session->runOnce(idle);
+      }
+      if (watchdog)
+        sd_notify(0, "WATCHDOG=1");
+      if (r.outcome == booth::Outcome::NoPress) {
+        // Replayed plates never change (and a refresh would use up the replay's script).
+        if (b_.config.camera_backend != "replay" &&
+            Clock::now() - last_refresh_ >= b_.config.idle_refresh)
+          refreshPlates();
+        continue;
+      }
+      report(r);
+      if (b_.config.exit_after_scans > 0 && scans_ >= b_.config.exit_after_scans)
+        break;
+      // A replayed booth starts its script again: plates first.
+      b_.build(b_.config, b_.yaml, true, handler());
+      refreshPlates();
+    }
+    if (!g_stop && b_.link)
+      drain();
+    sd_notify(0, "STOPPING=1");
+    b_.link.reset();
+    return 0;
+  }
+
+ private:
+  uplink::RequestHandler handler() {
+    return [this](const v1::Request& request, std::function<void(v1::Reply)> reply) {
+      if (request.has_status()) {
+        v1::Reply r;
+        r.set_request_id(request.request_id());
+        r.set_ok(true);
+        *r.mutable_status() = requests_.status();
+        reply(std::move(r));
+        return;
+      }
+      requests_.push({request, std::move(reply)});  // the loop looks every 250 ms
+    };
+  }
+
+  // Applies one request; true when it asks for a scan (run by the loop, replied after it).
+  bool apply(Requests::Pending& p) {
+    v1::Reply r;
+    r.set_request_id(p.request.request_id());
+    const v1::Request& q = p.request;
+    if (q.has_set_parameter()) {
+      try {
+        const std::string text =
+            daemon::setParameter(b_.yaml, q.set_parameter().key(), q.set_parameter().value());
+        const daemon::DaemonConfig next =
+            daemon::parseConfig(text, "parameter " + q.set_parameter().key());
+        b_.build(next, text, true, handler());
+        r.set_ok(true);
+        r.set_message(q.set_parameter().key() + " = " + q.set_parameter().value());
+        BB_LOG(booth, Info) << "parameter set by the host: " << r.message();
+      } catch (const std::exception& e) {
+        r.set_message(e.what());
+      }
+    } else if (q.has_refresh_background()) {
+      if (b_.config.camera_backend == "replay")
+        b_.build(b_.config, b_.yaml, true, handler());  // the replay starts from its plates
+      std::string error;
+      r.set_ok(refreshPlates(&error));
+      r.set_message(r.ok() ? "background plates refreshed" : error);
+    } else if (q.has_start_scan()) {
+      pending_scans_.push_back(std::move(p));
+      return true;
+    } else {
+      r.set_message("unknown request");
+    }
+    publish("idle");
+    *r.mutable_status() = requests_.status();
+    p.reply(std::move(r));
+    return false;
+  }
+
+  bool refreshPlates(std::string* error_out = nullptr) {
+    std::string error;
+    last_refresh_ = Clock::now();
+    const bool ok = b_.session->refreshPlates(error);
+    if (!ok) {
       BB_LOG(booth, Error) << error;
     }
+    if (error_out)
+      *error_out = error;
+    return ok;
   }
-  sd_notify(0, "STOPPING=1");
-  return 0;
-}
+
+  void reload() {
+    try {
+      const std::string text = config::readConfigFile(config_path_);
+      b_.build(daemon::parseConfig(text, config_path_.string()), text, true, handler());
+      refreshPlates();
+      BB_LOG(booth, Info) << "configuration reloaded from " << config_path_.string();
+      sd_notify(0, "STATUS=configuration reloaded");
+    } catch (const std::exception& e) {
+      BB_LOG(booth, Error) << "reload failed, keeping the running configuration: " << e.what();
+    }
+  }
+
+  void report(const booth::SessionResult& r) {
+    ++scans_;
+    last_outcome_ = outcomeName(r.outcome);
+    last_error_ = r.error;
+    BB_LOG(booth, Info) << "scan " << scans_ << ": " << last_outcome_
+                        << (r.scan_dir.empty() ? "" : " → " + r.scan_dir.string())
+                        << (r.error.empty() ? "" : ": " + r.error);
+    std::cout << last_outcome_ << " " << r.scan_dir.string()
+              << (r.error.empty() ? "" : " " + r.error) << std::endl;
+    sd_notifyf(0, "STATUS=%d scans, last %s", scans_, last_outcome_.c_str());
+    if (b_.link)
+      b_.link->wake();
+    publish("idle");
+    for (auto& pending : pending_scans_) {
+      v1::Reply rep;
+      rep.set_request_id(pending.request.request_id());
+      rep.set_ok(r.outcome == booth::Outcome::Spooled);
+      rep.set_message(last_outcome_ +
+                      (r.scan_dir.empty() ? "" : " " + r.scan_dir.filename().string()) +
+                      (r.error.empty() ? "" : ": " + r.error));
+      *rep.mutable_status() = requests_.status();
+      pending.reply(std::move(rep));
+    }
+    pending_scans_.clear();
+  }
+
+  // Before a bounded run ends: let the uplink deliver what was spooled.
+  void drain() {
+    const auto until = Clock::now() + b_.config.drain;
+    while (!g_stop && Clock::now() < until &&
+           !uplink::spooledPackages(b_.config.session.spool_dir).empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    const size_t left = uplink::spooledPackages(b_.config.session.spool_dir).size();
+    if (left > 0) {
+      BB_LOG(uplink, Warning) << left << " scans not yet delivered stay in the spool";
+    } else {
+      BB_LOG(uplink, Info) << "every scan delivered";
+    }
+  }
+
+  void publish(const std::string& state) {
+    v1::Status s;
+    s.set_booth_id(b_.config.appliance_id);
+    s.set_state(state);
+    s.set_spooled(
+        static_cast<uint32_t>(uplink::spooledPackages(b_.config.session.spool_dir).size()));
+    s.set_scans(static_cast<uint32_t>(scans_));
+    s.set_last_outcome(last_outcome_);
+    s.set_last_error(last_error_);
+    s.set_config_yaml(b_.yaml);
+    requests_.publish(s);
+  }
+
+  std::filesystem::path config_path_;
+  Booth b_;
+  Requests requests_;
+  std::vector<Requests::Pending> pending_scans_;  // replied when the scan ends
+  Clock::time_point last_refresh_{};
+  int scans_ = 0;
+  std::string last_outcome_ = "none";
+  std::string last_error_;
+};
 
 }  // namespace
 
@@ -137,5 +345,5 @@ int main(int argc, char** argv) {
   std::filesystem::path config = "/etc/bodybooth/bodyboothd.yaml";
   app.add_option("--config", config, "configuration file (commented YAML)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  return run(config);
+  return Daemon(config).run();
 }

@@ -133,6 +133,23 @@ bool ScanSession::captureStep(ViewId step, SessionResult& result, std::string& e
   return false;
 }
 
+std::vector<fs::path> setAsideInterrupted(const fs::path& spool_dir) {
+  std::vector<fs::path> moved;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(spool_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_directory() || !name.starts_with(".incoming-"))
+      continue;
+    const fs::path to = spool_dir / "interrupted" / name.substr(1);
+    fs::create_directories(to.parent_path());
+    fs::rename(e.path(), to);
+    moved.push_back(to);
+  }
+  if (!moved.empty())
+    scan::syncDirectory(spool_dir);
+  return moved;
+}
+
 fs::path ScanSession::spool(const fs::path& work, const std::string& scan_id) {
   const fs::path final_dir = config_.spool_dir / scan_id;
   fs::rename(work, final_dir);
@@ -156,6 +173,10 @@ SessionResult ScanSession::runOnce(Millis idle) {
     result.log.push_back("long press while idle: ignored");
   }
   result.log.push_back("press: scan starts");
+  return runScan(std::move(result));
+}
+
+SessionResult ScanSession::runScan(SessionResult result) {
   auto finish = [&](Outcome outcome, const std::string& error) {
     result.outcome = outcome;
     result.error = error;

@@ -48,6 +48,9 @@ class ScanSession {
   // Idle: waits up to `idle` for a short press (returns NoPress on timeout, so the caller
   // can refresh the plates), then runs the whole scan.
   SessionResult runOnce(Millis idle);
+  // The whole scan at once, as after a press (a scan the host asked for); `result` carries
+  // the log so far.
+  SessionResult runScan(SessionResult result = {});
 
  private:
   enum class Wait { Elapsed, Cancelled };
@@ -62,6 +65,10 @@ class ScanSession {
   cv::Mat plate_front_, plate_side_;
   std::map<scan::ViewId, cv::Mat> views_;
 };
+
+// Scans a crash or kill -9 interrupted leave as .incoming-<id> in the spool: moved to
+// spool_dir/interrupted/ (kept for inspection, never uploaded). Returns where they went.
+std::vector<std::filesystem::path> setAsideInterrupted(const std::filesystem::path& spool_dir);
 
 // The step that takes a view: "tpose" for the front and side views, "joint", "arms_side".
 std::string stepOf(scan::ViewId view);

@@ -1,3 +1,3 @@
 bodybooth_library(bodybooth_daemon
-  SOURCES config.cpp lines.cpp
-  DEPS bodybooth_booth bodybooth_log bodybooth_config)
+  SOURCES config.cpp lines.cpp parameters.cpp
+  DEPS bodybooth_booth bodybooth_uplink bodybooth_log bodybooth_config)

@@ -9,7 +9,8 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   const YAML::Node root = r.parse(text);
   DaemonConfig c;
   r.only(root, "",
-         {"appliance_id", "spool_dir", "cameras", "gpio", "scan", "prompts", "exit_after_scans"});
+         {"appliance_id", "spool_dir", "cameras", "gpio", "scan", "prompts", "uplink",
+          "segmentation", "silhouette", "joints", "keep_colour", "exit_after_scans"});
   r.get(root, "appliance_id", "appliance_id", c.appliance_id);
   std::string spool;
   r.get(root, "spool_dir", "spool_dir", spool);
@@ -58,6 +59,79 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
       r.get(p, step, std::string("prompts.") + step, cmd);
       c.prompts[step] = cmd;
     }
+  }
+  // On-device vision (thesis §3.2.1: parameters the host may change on the fly).
+  vision::SegmentationOptions& seg = c.session.pipeline.segmentation;
+  if (const YAML::Node n = root["segmentation"]) {
+    r.only(n, "segmentation",
+           {"prefilter_px", "alpha_low", "alpha_high", "chroma_threshold", "booth_shadow",
+            "coverage"});
+    r.get(n, "prefilter_px", "segmentation.prefilter_px", seg.prefilter_px);
+    r.get(n, "alpha_low", "segmentation.alpha_low", seg.alpha_low);
+    r.get(n, "alpha_high", "segmentation.alpha_high", seg.alpha_high);
+    r.get(n, "chroma_threshold", "segmentation.chroma_threshold", seg.chroma_threshold);
+    r.get(n, "booth_shadow", "segmentation.booth_shadow", seg.booth_shadow);
+    r.get(n, "coverage", "segmentation.coverage", seg.coverage);
+  }
+  vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
+  if (const YAML::Node n = root["silhouette"]) {
+    r.only(n, "silhouette", {"open_px", "close_px", "min_area_fraction", "cut_row"});
+    r.get(n, "open_px", "silhouette.open_px", sil.open_px);
+    r.get(n, "close_px", "silhouette.close_px", sil.close_px);
+    r.get(n, "min_area_fraction", "silhouette.min_area_fraction", sil.min_area_fraction);
+    if (n["cut_row"] && !n["cut_row"].IsNull()) {
+      int row = 0;
+      r.get(n, "cut_row", "silhouette.cut_row", row);
+      sil.fixed_cut_row = row;
+    }
+  }
+  vision::JointOptions& joints = c.session.pipeline.joints;
+  if (const YAML::Node n = root["joints"]) {
+    r.only(n, "joints",
+           {"contour_t_arm", "contour_t_d", "contour_t_angle_deg", "skeleton_t_arm", "skeleton_t_d",
+            "skeleton_t_angle_deg"});
+    r.get(n, "contour_t_arm", "joints.contour_t_arm", joints.contour_t_arm);
+    r.get(n, "contour_t_d", "joints.contour_t_d", joints.contour_t_d);
+    r.get(n, "contour_t_angle_deg", "joints.contour_t_angle_deg", joints.contour_t_angle_deg);
+    r.get(n, "skeleton_t_arm", "joints.skeleton_t_arm", joints.skeleton_t_arm);
+    r.get(n, "skeleton_t_d", "joints.skeleton_t_d", joints.skeleton_t_d);
+    r.get(n, "skeleton_t_angle_deg", "joints.skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
+  }
+  r.get(root, "keep_colour", "keep_colour", c.session.pipeline.keep_colour);
+
+  if (const YAML::Node u = root["uplink"]) {
+    r.only(u, "uplink",
+           {"host", "port", "ca", "cert", "key", "heartbeat_ms", "idle_timeout_ms",
+            "ack_timeout_ms", "backoff_min_ms", "backoff_max_ms", "drain_ms"});
+    uplink::UplinkConfig up;
+    r.get(u, "host", "uplink.host", up.host);
+    int port = up.port;
+    r.get(u, "port", "uplink.port", port);
+    if (port < 1 || port > 65535)
+      r.fail(u["port"], "uplink.port " + std::to_string(port) + " is not a TCP port");
+    up.port = static_cast<uint16_t>(port);
+    for (auto [key, out] :
+         {std::pair{"ca", &up.tls.ca}, {"cert", &up.tls.cert}, {"key", &up.tls.key}}) {
+      std::string v;
+      r.get(u, key, std::string("uplink.") + key, v);
+      if (v.empty())
+        r.fail(u, std::string("uplink.") + key + " is required");
+      *out = v;
+    }
+    r.millis(u, "heartbeat_ms", "uplink.heartbeat_ms", up.heartbeat);
+    r.millis(u, "idle_timeout_ms", "uplink.idle_timeout_ms", up.idle_timeout);
+    r.millis(u, "ack_timeout_ms", "uplink.ack_timeout_ms", up.ack_timeout);
+    r.millis(u, "backoff_min_ms", "uplink.backoff_min_ms", up.backoff_min);
+    r.millis(u, "backoff_max_ms", "uplink.backoff_max_ms", up.backoff_max);
+    r.millis(u, "drain_ms", "uplink.drain_ms", c.drain);
+    up.booth_id = c.appliance_id;
+    up.spool_dir = c.session.spool_dir;
+    try {
+      up.check();
+    } catch (const std::invalid_argument& e) {
+      r.fail(u, e.what());
+    }
+    c.uplink = up;
   }
   if (c.idle_refresh.count() <= 0)
     r.fail(root["scan"], "scan.idle_refresh_ms must be positive");

@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "appliance/booth/session.hpp"
+#include "appliance/uplink/uplink.hpp"
 #include "common/config/yaml_reader.hpp"
 
 namespace bodybooth::daemon {
@@ -22,7 +24,9 @@ struct DaemonConfig {
   std::vector<int> script_presses_ms;          // button presses, ms after start (script backend)
   booth::Millis idle_refresh{30000};           // background refresh period while idle
   std::map<std::string, std::string> prompts;  // step → shell command ("" = none)
-  int exit_after_scans = 0;                    // 0 = serve until stopped (tests and demos set it)
+  std::optional<uplink::UplinkConfig> uplink;  // unset: scans stay in the spool
+  booth::Millis drain{30000};  // exit_after_scans: how long to wait for the uplink to deliver
+  int exit_after_scans = 0;    // 0 = serve until stopped (tests and demos set it)
   booth::SessionConfig session;
 };
 

@@ -36,6 +36,7 @@ struct UplinkConfig {
   std::chrono::milliseconds backoff_min{250};
   std::chrono::milliseconds backoff_max{30000};
   void check() const;  // throws std::invalid_argument naming the field
+  bool operator==(const UplinkConfig&) const = default;
 };
 
 // Answers one request from the host; `reply` may be called later and from any thread.

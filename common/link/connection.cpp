@@ -2,11 +2,12 @@
 
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
-#include <boost/asio/read.hpp>
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <vector>
+
+#include "common/link/framed.hpp"
 
 namespace bodybooth::link {
 
@@ -39,15 +40,9 @@ asio::awaitable<std::string> Connection::run(asio::ssl::stream_base::handshake_t
     peer_ = peerCommonName(stream_);
     touch();
     asio::co_spawn(stream_.get_executor(), writer(), asio::detached);
-    wire::Header header;
-    std::vector<uint8_t> body;
     while (open_) {
-      co_await asio::async_read(stream_, asio::buffer(header), use_awaitable);
-      const uint32_t length = wire::decodeHeader(header, limits_);
-      body.resize(length);
-      co_await asio::async_read(stream_, asio::buffer(body), use_awaitable);
+      wire::v1::Frame frame = co_await readFrame(stream_, limits_);
       touch();
-      wire::v1::Frame frame = wire::decodeBody(body);
       if (open_)
         on_frame(frame);
     }

@@ -20,6 +20,7 @@ struct TlsFiles {
   std::filesystem::path ca;    // the CA that signed every booth and host certificate (PEM)
   std::filesystem::path cert;  // this side's certificate (PEM)
   std::filesystem::path key;   // its private key (PEM)
+  bool operator==(const TlsFiles&) const = default;
 };
 
 class TlsError : public std::runtime_error {

@@ -110,6 +110,10 @@ std::string_view kindOf(const v1::Frame& frame) {
       return "reply";
     case v1::Frame::kError:
       return "error";
+    case v1::Frame::kControlRequest:
+      return "control request";
+    case v1::Frame::kControlReply:
+      return "control reply";
     case v1::Frame::BODY_NOT_SET:
       break;
   }

@@ -22,8 +22,6 @@
 
 namespace bodybooth::wire {
 
-namespace v1 = ::bodybooth::wire::v1;
-
 inline constexpr uint16_t kProtocolVersion = 1;
 inline constexpr size_t kHeaderBytes = 12;
 

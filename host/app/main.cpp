@@ -21,6 +21,7 @@
 #include "host/motion/animate.hpp"
 #include "host/motion/track.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "host/server/control.hpp"
 #include "host/server/server.hpp"
 
 namespace {
@@ -105,16 +106,71 @@ int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_pa
   return failed;
 }
 
+int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
+                   const std::string& booth_id, const std::string& action,
+                   const std::vector<std::string>& args) {
+  wire::v1::ControlRequest req;
+  if (list_booths) {
+    req.mutable_list_booths();
+  } else if (list_scans) {
+    req.mutable_list_scans();
+  } else {
+    wire::v1::BoothRequest* b = req.mutable_booth();
+    b->set_booth_id(booth_id);
+    if (action == "set") {
+      if (args.size() != 2)
+        throw std::runtime_error("booth " + booth_id + " set: give KEY VALUE");
+      b->mutable_request()->mutable_set_parameter()->set_key(args[0]);
+      b->mutable_request()->mutable_set_parameter()->set_value(args[1]);
+    } else if (!args.empty()) {
+      throw std::runtime_error("booth " + booth_id + " " + action + " takes no arguments");
+    } else if (action == "status") {
+      b->mutable_request()->mutable_status();
+    } else if (action == "refresh") {
+      b->mutable_request()->mutable_refresh_background();
+    } else {
+      b->mutable_request()->mutable_start_scan();
+    }
+  }
+  const wire::v1::ControlReply r = server::control(socket, req, std::chrono::seconds(200));
+  if (!r.ok()) {
+    std::cerr << "bodybooth-host: " << r.message() << "\n";
+    return 1;
+  }
+  for (const std::string& b : r.booths()) {
+    std::printf("%s\n", b.c_str());
+  }
+  for (const auto& s : r.scans()) {
+    std::printf("%s  %-12s  %-14s  %s\n", s.scan_id().c_str(), s.booth_id().c_str(),
+                s.status().c_str(), s.error().c_str());
+  }
+  if (req.has_booth()) {
+    if (!r.message().empty())
+      std::printf("%s\n", r.message().c_str());
+    if (action == "status") {
+      const auto& st = r.reply().status();
+      std::printf("booth %s: %s, %u scans, %u waiting in the spool, last %s%s\n",
+                  st.booth_id().c_str(), st.state().c_str(), st.scans(), st.spooled(),
+                  st.last_outcome().c_str(),
+                  st.last_error().empty() ? "" : (": " + st.last_error()).c_str());
+      std::printf("running configuration:\n%s", st.config_yaml().c_str());
+    }
+  }
+  return 0;
+}
+
 int serveBooths(const fs::path& config_path) {
-  const server::ServerConfig config = server::loadServerConfig(config_path);
-  server::ScanStore store(config.store_dir);
-  server::Server srv(config, store);
   // SIGTERM and SIGINT stop it; the pending scans stay "received" and are done next start.
+  // They are blocked before any thread starts, so that only the waiter below takes them.
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);  // a peer gone mid-write is an error code, not our end
+  const server::ServerConfig config = server::loadServerConfig(config_path);
+  server::ScanStore store(config.store_dir);
+  server::Server srv(config, store);
   std::thread waiter([&] {
     int sig = 0;
     sigwait(&stop_signals, &sig);
@@ -194,10 +250,32 @@ int main(int argc, char** argv) {
   serve->add_option("--config", serve_config, "configuration file (commented YAML)")
       ->capture_default_str();
 
+  fs::path control_socket = "/run/bodybooth/host.sock";
+  CLI::App* booths = app.add_subcommand("booths", "list the booths connected to the host server");
+  CLI::App* scans_cmd =
+      app.add_subcommand("scans", "list the scans in the host server's store, with their status");
+  std::string booth_id, action;
+  std::vector<std::string> action_args;
+  CLI::App* booth = app.add_subcommand(
+      "booth",
+      "ask a connected booth: status | refresh (background plates) | scan | set KEY VALUE "
+      "(a bodyboothd.yaml key, e.g. segmentation.chroma_threshold 9.5)");
+  booth->add_option("id", booth_id, "the booth's appliance_id")->required();
+  booth->add_option("action", action, "status, refresh, scan or set")
+      ->required()
+      ->check(CLI::IsMember({"status", "refresh", "scan", "set"}));
+  booth->add_option("args", action_args, "KEY VALUE for set");
+  for (CLI::App* c : {booths, scans_cmd, booth})
+    c->add_option("--control", control_socket, "the server's control socket")
+        ->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*serve)
       return serveBooths(serve_config);
+    if (*booths || *scans_cmd || *booth)
+      return controlCommand(control_socket, booths->parsed(), scans_cmd->parsed(), booth_id, action,
+                            action_args);
     if (*calibrate) {
       const calib::Cube cube = calib::loadCube(cube_path);
       std::vector<calib::CameraCalibration> cameras;

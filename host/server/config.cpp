@@ -42,8 +42,8 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     *out = v;
   }
   r.get(root, "workers", "workers", c.workers);
-  if (c.workers < 1 || c.workers > 64)
-    r.fail(root["workers"], "workers must be 1 … 64");
+  if (c.workers < 0 || c.workers > 64)
+    r.fail(root["workers"], "workers must be 0 (store only) … 64");
   r.get(root, "textured", "textured", c.textured);
   r.millis(root, "idle_timeout_ms", "idle_timeout_ms", c.idle_timeout);
   if (c.idle_timeout.count() < 100)

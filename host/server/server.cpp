@@ -3,10 +3,12 @@
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <chrono>
 #include <fstream>
 
+#include "common/link/framed.hpp"
 #include "common/log/log.hpp"
 #include "common/wire/package.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
@@ -41,6 +43,19 @@ Server::Server(ServerConfig config, ScanStore& store)
                              std::to_string(config_.port) + ": " + e.code().message());
   }
   port_ = acceptor_.local_endpoint().port();
+  if (!config_.control_socket.empty()) {
+    std::error_code ignored;
+    fs::remove(config_.control_socket, ignored);  // left by a server that was killed
+    try {
+      control_.emplace(io_,
+                       asio::local::stream_protocol::endpoint(config_.control_socket.string()));
+    } catch (const boost::system::system_error& e) {
+      throw std::runtime_error("control socket " + config_.control_socket.string() + ": " +
+                               e.code().message());
+    }
+    fs::permissions(config_.control_socket, fs::perms::owner_read | fs::perms::owner_write |
+                                                fs::perms::group_read | fs::perms::group_write);
+  }
   if (!config_.port_file.empty()) {
     std::ofstream(config_.port_file) << port_ << "\n";
   }
@@ -48,6 +63,10 @@ Server::Server(ServerConfig config, ScanStore& store)
 
 Server::~Server() {
   stop();
+  if (control_) {
+    std::error_code ignored;
+    fs::remove(config_.control_socket, ignored);
+  }
   for (auto& t : workers_) {
     if (t.joinable())
       t.join();
@@ -66,6 +85,8 @@ void Server::run() {
     workers_.emplace_back([this] { reconstructLoop(); });
   }
   asio::co_spawn(io_, accept(), asio::detached);
+  if (control_)
+    asio::co_spawn(io_, acceptControl(), asio::detached);
   BB_LOG(server, Info) << "serving booths on " << config_.listen_address << ":" << port_
                        << ", store " << store_.root().string();
   io_.run();
@@ -124,6 +145,10 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
   if (booth) {
     if (auto it = booths_.find(booth->id); it != booths_.end() && it->second == booth)
       booths_.erase(it);
+    for (auto& [id, pending] : pending_) {
+      if (pending->booth_id == booth->id)
+        pending->answered->cancel();
+    }
     BB_LOG(server, Info) << "booth " << booth->id << " disconnected: " << why;
   } else {
     BB_LOG(server, Warning) << "connection from " << remote << " refused: " << why;
@@ -155,6 +180,11 @@ void Server::onFrame(const std::shared_ptr<Booth>& booth, v1::Frame& frame) {
       return;
     }
     case v1::Frame::kReply:
+      if (auto it = pending_.find(frame.reply().request_id()); it != pending_.end()) {
+        it->second->reply = frame.reply();
+        it->second->answered->cancel();
+      }
+      return;
     case v1::Frame::kError:
       BB_LOG(server, Info) << "booth " << booth->id << ": " << wire::kindOf(frame)
                            << (frame.has_error() ? ": " + frame.error().reason() : "");
@@ -190,6 +220,86 @@ asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackag
   booth->conn->send(ack);
   if (result == PutResult::Stored)
     work_ready_.notify_one();
+}
+
+asio::awaitable<void> Server::acceptControl() {
+  while (!stopping_) {
+    asio::local::stream_protocol::socket socket = co_await control_->async_accept(use_awaitable);
+    asio::co_spawn(io_, serveControl(std::move(socket)), asio::detached);
+  }
+}
+
+asio::awaitable<void> Server::serveControl(asio::local::stream_protocol::socket socket) {
+  // A client that says nothing is dropped.
+  asio::steady_timer deadline(io_, std::chrono::seconds(10));
+  deadline.async_wait([&socket](boost::system::error_code ec) {
+    if (!ec)
+      socket.close();
+  });
+  try {
+    const v1::Frame in = co_await link::readFrame(socket, wire::Limits{});
+    deadline.cancel();
+    v1::Frame out;
+    v1::ControlReply& reply = *out.mutable_control_reply();
+    if (!in.has_control_request()) {
+      reply.set_message("expected a control request, got a " + std::string(wire::kindOf(in)) +
+                        " frame");
+    } else if (in.control_request().has_list_booths()) {
+      reply.set_ok(true);
+      for (const auto& [id, booth] : booths_) {
+        reply.add_booths(id);
+      }
+    } else if (in.control_request().has_list_scans()) {
+      reply.set_ok(true);
+      for (const ScanRecord& r : store_.list()) {
+        v1::ScanSummary* s = reply.add_scans();
+        s->set_scan_id(r.scan_id);
+        s->set_booth_id(r.booth_id);
+        s->set_status(r.status);
+        s->set_error(r.error);
+        s->set_received_unix_ms(r.received_unix_ms);
+      }
+    } else if (in.control_request().has_booth()) {
+      reply = co_await relay(in.control_request().booth());
+    } else {
+      reply.set_message("empty control request");
+    }
+    co_await link::writeFrame(socket, out, wire::Limits{});
+  } catch (const std::exception& e) {
+    BB_LOG(server, Warning) << "control socket: " << e.what();
+  }
+}
+
+asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request) {
+  v1::ControlReply reply;
+  const auto it = booths_.find(request.booth_id());
+  if (it == booths_.end()) {
+    reply.set_message("booth " + request.booth_id() + " is not connected");
+    co_return reply;
+  }
+  const uint64_t id = ++next_request_;
+  v1::Frame frame;
+  *frame.mutable_request() = request.request();
+  frame.mutable_request()->set_request_id(id);
+  // A scan takes its countdowns and captures; anything else is quick.
+  const auto limit =
+      request.request().has_start_scan() ? std::chrono::seconds(180) : std::chrono::seconds(20);
+  asio::steady_timer answered(io_, limit);
+  PendingReply pending{request.booth_id(), &answered, std::nullopt};
+  pending_[id] = &pending;
+  it->second->conn->send(frame);
+  boost::system::error_code ignored;
+  co_await answered.async_wait(asio::redirect_error(use_awaitable, ignored));
+  pending_.erase(id);
+  if (!pending.reply) {
+    reply.set_message("booth " + request.booth_id() + " did not answer" +
+                      (booths_.contains(request.booth_id()) ? " in time" : ": it disconnected"));
+    co_return reply;
+  }
+  reply.set_ok(pending.reply->ok());
+  reply.set_message(pending.reply->message());
+  *reply.mutable_reply() = *pending.reply;
+  co_return reply;
 }
 
 void Server::reconstructLoop() {

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include <boost/asio/local/stream_protocol.hpp>
 #include <boost/asio/thread_pool.hpp>
 
 #include "common/camera/camera.hpp"
@@ -42,6 +43,16 @@ class Server {
   void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);
   asio::awaitable<void> store(std::shared_ptr<Booth> booth, wire::v1::ScanPackage package);
   void reconstructLoop();
+  asio::awaitable<void> acceptControl();
+  asio::awaitable<void> serveControl(asio::local::stream_protocol::socket socket);
+  asio::awaitable<wire::v1::ControlReply> relay(const wire::v1::BoothRequest& request);
+
+  // A booth request relayed from the control socket, waiting for the booth's reply.
+  struct PendingReply {
+    std::string booth_id;
+    asio::steady_timer* answered;  // cancelled when the reply (or the booth's end) comes
+    std::optional<wire::v1::Reply> reply;
+  };
 
   ServerConfig config_;
   ScanStore& store_;
@@ -52,6 +63,9 @@ class Server {
   asio::thread_pool store_pool_;
   uint16_t port_ = 0;
   std::map<std::string, std::shared_ptr<Booth>> booths_;  // by booth id (io thread only)
+  std::optional<asio::local::stream_protocol::acceptor> control_;
+  std::map<uint64_t, PendingReply*> pending_;  // by request id (io thread only)
+  uint64_t next_request_ = 0;
 
   std::vector<std::thread> workers_;
   std::mutex work_mutex_;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Debian packages as CPack builds them from this build tree: each holds its programs,
-# the appliance its unit, its configuration (a conffile) and its maintainer scripts, and
+# each its unit, its configuration (a conffile) and its maintainer scripts, and
 # dpkg-shlibdeps found their library dependencies.
 # Usage: package_contents.sh BUILD_DIR WORKDIR
 set -u
@@ -18,7 +18,14 @@ for f in ./usr/sbin/bodyboothd ./usr/bin/bodybooth-appliance ./usr/lib/systemd/s
          ./etc/bodybooth/bodyboothd.yaml; do
   grep -q " $f\$" "$work/appliance.txt" || fail "$f is not in $(basename "$appliance")"
 done
-dpkg-deb -c "$host" | grep -q " ./usr/bin/bodybooth-host$" || fail "bodybooth-host is not in its package"
+dpkg-deb -c "$host" > "$work/host.txt"
+for f in ./usr/bin/bodybooth-host ./usr/bin/bodybooth-certs ./usr/lib/systemd/system/bodybooth-host.service \
+         ./etc/bodybooth/host.yaml; do
+  grep -q " $f\$" "$work/host.txt" || fail "$f is not in $(basename "$host")"
+done
+dpkg-deb -e "$host" "$work/host-control"
+grep -qx /etc/bodybooth/host.yaml "$work/host-control/conffiles" || fail "host.yaml is not a conffile"
+sh -n "$work/host-control/postinst" || fail "the host's postinst does not parse"
 dpkg-deb -I "$appliance" > "$work/appliance-info.txt"
 grep -q "Depends:.*libopencv-imgproc" "$work/appliance-info.txt" || fail "no library dependencies"
 grep -q "Depends:.*adduser" "$work/appliance-info.txt" || fail "adduser is not a dependency"

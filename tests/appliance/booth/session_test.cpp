@@ -221,5 +221,22 @@ TEST(DebouncerTest, BouncesCollapseIntoOneEdge) {
   EXPECT_EQ(release->at, 520ms);
 }
 
+TEST(SpoolTest, InterruptedScansAreSetAsideNeverUploaded) {
+  const fs::path spool =
+      fs::temp_directory_path() / ("bodybooth-interrupted-" + std::to_string(::getpid()));
+  fs::remove_all(spool);
+  fs::create_directories(spool / ".incoming-abc/raw");
+  fs::create_directories(spool / "0b9f6c5e-7a53-4c57-9b2c-6a1f0f7d2e10");  // a complete scan
+  const auto moved = setAsideInterrupted(spool);
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_EQ(moved[0], spool / "interrupted/incoming-abc");
+  EXPECT_TRUE(fs::exists(spool / "interrupted/incoming-abc/raw"));
+  EXPECT_FALSE(fs::exists(spool / ".incoming-abc"));
+  EXPECT_TRUE(fs::exists(spool / "0b9f6c5e-7a53-4c57-9b2c-6a1f0f7d2e10"));
+  EXPECT_TRUE(setAsideInterrupted(spool).empty());
+  EXPECT_TRUE(setAsideInterrupted(spool / "missing").empty());
+  fs::remove_all(spool);
+}
+
 }  // namespace
 }  // namespace bodybooth::booth

@@ -2,6 +2,8 @@
 // file, the line and the key.
 #include "appliance/daemon/config.hpp"
 
+#include "appliance/daemon/parameters.hpp"
+
 #include <gtest/gtest.h>
 
 namespace bodybooth::daemon {
@@ -56,6 +58,54 @@ TEST(DaemonConfigTest, MistakesAreNamedWithTheirLine) {
   EXPECT_NE(error("spool_dir: [unclosed\n").find("booth.yaml:"), std::string::npos);
   EXPECT_EQ(error(""), "booth.yaml: the file is empty");
   EXPECT_THROW(loadConfig("/nonexistent.yaml"), ConfigError);
+}
+
+TEST(DaemonConfigTest, VisionAndUplinkSectionsAreRead) {
+  const DaemonConfig c = parseConfig(
+      "appliance_id: b7\nspool_dir: /s\nsegmentation: {chroma_threshold: 9.5}\n"
+      "silhouette: {cut_row: 700}\njoints: {contour_t_angle_deg: 150}\nkeep_colour: false\n"
+      "uplink: {host: h, port: 9000, ca: /ca, cert: /c, key: /k, heartbeat_ms: 100}\n",
+      "x");
+  EXPECT_FLOAT_EQ(c.session.pipeline.segmentation.chroma_threshold, 9.5f);
+  EXPECT_EQ(c.session.pipeline.silhouette.fixed_cut_row, 700);
+  EXPECT_DOUBLE_EQ(c.session.pipeline.joints.contour_t_angle_deg, 150);
+  EXPECT_FALSE(c.session.pipeline.keep_colour);
+  ASSERT_TRUE(c.uplink);
+  EXPECT_EQ(c.uplink->host, "h");
+  EXPECT_EQ(c.uplink->port, 9000);
+  EXPECT_EQ(c.uplink->booth_id, "b7");
+  EXPECT_EQ(c.uplink->spool_dir, "/s");
+  EXPECT_EQ(c.uplink->heartbeat.count(), 100);
+  EXPECT_FALSE(parseConfig("spool_dir: /s\n", "x").uplink);
+
+  EXPECT_EQ(error("spool_dir: /s\nuplink: {host: h, ca: /ca, cert: /c}\n"),
+            "booth.yaml:2: uplink.key is required");
+  EXPECT_EQ(error("spool_dir: /s\nuplink: {host: h, ca: a, cert: c, key: k, port: 0}\n"),
+            "booth.yaml:2: uplink.port 0 is not a TCP port");
+  EXPECT_NE(error("spool_dir: /s\nsegmentation: {coverage: 2}\n").find("coverage"),
+            std::string::npos);
+}
+
+TEST(DaemonParametersTest, SetsOneKeyAndTheResultValidatesLikeTheFile) {
+  const std::string base = "spool_dir: /s\nscan: {countdown_ms: 100}\n";
+  std::string text = setParameter(base, "segmentation.chroma_threshold", "9.5");
+  DaemonConfig c = parseConfig(text, "p");
+  EXPECT_FLOAT_EQ(c.session.pipeline.segmentation.chroma_threshold, 9.5f);
+  EXPECT_EQ(c.session.countdown.count(), 100);  // the rest stays
+  text = setParameter(text, "scan.countdown_ms", "250");
+  EXPECT_EQ(parseConfig(text, "p").session.countdown.count(), 250);
+  text = setParameter(text, "gpio.presses_ms", "[10, 20]");
+  EXPECT_EQ(parseConfig(text, "p").script_presses_ms, (std::vector<int>{10, 20}));
+  // A bad value or key is found by the same validation as the file's.
+  EXPECT_THROW(parseConfig(setParameter(base, "segmentation.chroma_threshold", "banana"), "p"),
+               ConfigError);
+  EXPECT_THROW(parseConfig(setParameter(base, "segmentation.chroma_treshold", "9"), "p"),
+               ConfigError);
+  EXPECT_THROW(setParameter(base, "uplink.host", "elsewhere"), ConfigError);
+  EXPECT_THROW(setParameter(base, "spool_dir", "/tmp"), ConfigError);
+  EXPECT_THROW(setParameter(base, "scan..countdown_ms", "1"), ConfigError);
+  EXPECT_THROW(setParameter(base, "scan.countdown_ms.x", "1"), ConfigError);
+  EXPECT_THROW(setParameter(base, "scan.countdown_ms", "[unclosed"), ConfigError);
 }
 
 }  // namespace

@@ -1,0 +1,36 @@
+# bodybooth-host serve configuration (/etc/bodybooth/host.yaml). Keys marked (required)
+# must be set; unknown keys are an error. Restart the service to apply a change
+# (`systemctl restart bodybooth-host`): scans already received are kept and finished.
+
+# Names this host to the booths (and in their logs).
+host_id: host-1
+
+# Address and TCP port the booths connect to (0.0.0.0: every interface; :: for IPv6).
+listen: 0.0.0.0
+port: 7410
+
+# The scan store (required): scans/<scan id>/ per scan and index.sqlite, the index of scans
+# with their booth and status (received, reconstructing, done, failed).
+store_dir: /var/lib/bodybooth-host/store
+
+# The camera file from `bodybooth-host calibrate` (required).
+cameras: /var/lib/bodybooth-host/cameras.json
+
+# Certificates from `bodybooth-certs` (required): the booths' CA, and this host's own.
+tls:
+  ca: /etc/bodybooth/pki/ca.crt
+  cert: /etc/bodybooth/pki/host-1.crt
+  key: /etc/bodybooth/pki/host-1.key
+
+# Scans reconstructed in parallel (each takes one core for about a second); 0 stores scans
+# only (reconstruct them later with `bodybooth-host reconstruct`).
+workers: 2
+
+# Texture-map scans that carry colour images.
+textured: true
+
+# The local control socket of `bodybooth-host booths|scans|booth` ("" = none).
+control_socket: /run/bodybooth/host.sock
+
+# A booth silent this long (booths send a heartbeat every few seconds) is disconnected.
+idle_timeout_ms: 15000

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# The booth end to end, as an installer sets it up and an operator uses it, all on loopback:
+# certificates from bodybooth-certs; the host calibrated from the sample's cube images;
+# `bodybooth-host serve` started; bodyboothd on the replay camera (the sample) with a
+# scripted button press scans, spools and uploads; the host stores the scan and reconstructs
+# it. Then, over the host's control socket, a running booth is listed, asked for its status,
+# given a parameter (a bad one is refused with the reason), and asked for a scan. Ends with
+# the models, measurements and previews in the host's scan store, and prints where.
+# Every wait is bounded.
+#
+# Usage: booth_end_to_end.sh BODYBOOTH_HOST BODYBOOTHD BODYBOOTH_CERTS SAMPLE_DIR WORKDIR
+set -u
+host=$1 daemon=$2 certs=$3 sample=$4 work=$5
+rm -rf "$work" && mkdir -p "$work"
+work=$(cd "$work" && pwd)
+server_pid=""
+cleanup() { [ -n "$server_pid" ] && kill "$server_pid" 2> /dev/null; }
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  for f in "$work"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done
+  exit 1
+}
+say() { echo "== $*"; }
+wait_for() {  # seconds, command...
+  local n=$(($1 * 10)); shift
+  for _ in $(seq 1 "$n"); do "$@" && return 0; sleep 0.1; done
+  return 1
+}
+
+say "certificates (bodybooth-certs): a CA, the host, booth-1"
+"$certs" ca "$work/pki" > /dev/null && "$certs" host "$work/pki" host-1 > /dev/null &&
+  "$certs" booth "$work/pki" booth-1 > /dev/null || fail "bodybooth-certs"
+
+say "calibrating the host from the cube images"
+"$host" calibrate --cube "$sample/calib/cube_marks.json" --front "$sample/images/cube_front.jpg" \
+  --side "$sample/images/cube_side.jpg" --out "$work/cameras.json" > "$work/calibrate.log" ||
+  fail "calibrate"
+
+cat > "$work/host.yaml" << YAML
+host_id: host-1
+listen: 127.0.0.1
+port: 0
+port_file: $work/host.port
+store_dir: $work/store
+cameras: $work/cameras.json
+tls: {ca: $work/pki/ca.crt, cert: $work/pki/host-1.crt, key: $work/pki/host-1.key}
+control_socket: $work/host.sock
+workers: 1
+YAML
+say "starting the host server"
+BODYBOOTH_LOG='*=info' "$host" serve --config "$work/host.yaml" > "$work/serve.out" 2> "$work/serve.log" &
+server_pid=$!
+wait_for 20 test -s "$work/host.port" || fail "the server did not start"
+port=$(cat "$work/host.port")
+
+booth_config() {  # presses scans
+  cat > "$work/bodyboothd-$2.yaml" << YAML
+appliance_id: booth-1
+spool_dir: $work/spool
+cameras: {backend: replay, replay_dir: $sample}
+gpio: {backend: script, presses_ms: [$1]}
+scan: {countdown_ms: 100}
+uplink:
+  host: 127.0.0.1
+  port: $port
+  ca: $work/pki/ca.crt
+  cert: $work/pki/booth-1.crt
+  key: $work/pki/booth-1.key
+  heartbeat_ms: 500
+exit_after_scans: $2
+YAML
+}
+
+say "bodyboothd: a button press, a scan, spooled and uploaded"
+booth_config 300 1
+BODYBOOTH_LOG='*=info' timeout 120 "$daemon" --config "$work/bodyboothd-1.yaml" \
+  > "$work/booth1.out" 2> "$work/booth1.log" || fail "bodyboothd exited with $?"
+grep -q '^spooled' "$work/booth1.out" || fail "no scan spooled"
+grep -q 'every scan delivered' "$work/booth1.log" || fail "the scan was not delivered"
+
+say "a running booth over the control socket"
+booth_config "" 0
+BODYBOOTH_LOG='*=info' timeout 300 "$daemon" --config "$work/bodyboothd-0.yaml" \
+  > "$work/booth0.out" 2> "$work/booth0.log" &
+booth_pid=$!
+wait_for 20 sh -c "'$host' booths --control '$work/host.sock' | grep -qx booth-1" ||
+  fail "booth-1 is not listed as connected"
+"$host" booth booth-1 status --control "$work/host.sock" > "$work/status.txt" || fail "status"
+grep -q "booth booth-1: idle" "$work/status.txt" || fail "status: $(cat "$work/status.txt")"
+"$host" booth booth-1 set segmentation.chroma_threshold 9.5 --control "$work/host.sock" \
+  > /dev/null || fail "set a parameter"
+if "$host" booth booth-1 set segmentation.chroma_threshold banana --control "$work/host.sock" \
+  2> "$work/bad-set.txt"; then fail "a bad parameter was accepted"; fi
+grep -q "segmentation.chroma_threshold" "$work/bad-set.txt" || fail "bad parameter: $(cat "$work/bad-set.txt")"
+"$host" booth booth-1 status --control "$work/host.sock" | grep -q "chroma_threshold: 9.5" ||
+  fail "the parameter is not in the running configuration"
+"$host" booth booth-1 scan --control "$work/host.sock" > "$work/scan.txt" || fail "scan: $(cat "$work/scan.txt")"
+grep -q "^spooled" "$work/scan.txt" || fail "scan: $(cat "$work/scan.txt")"
+
+say "waiting for the host to reconstruct both scans"
+done_both() { [ "$("$host" scans --control "$work/host.sock" | grep -c ' done ')" -eq 2 ]; }
+wait_for 120 done_both || fail "not reconstructed: $("$host" scans --control "$work/host.sock")"
+kill -TERM "$booth_pid"
+wait "$booth_pid" || fail "bodyboothd (control) exited with $?"
+kill -TERM "$server_pid"
+wait "$server_pid" || fail "the server exited with $?"
+server_pid=""
+[ -z "$(ls -A "$work/spool" | grep -v '^rejected$' || true)" ] || fail "the spool is not empty"
+
+echo
+for d in "$work"/store/scans/*/; do
+  for f in model.wrl measurements.json preview_model_front.png preview_iou_front.png; do
+    [ -s "$d$f" ] || fail "$d$f is missing"
+  done
+  echo "model: ${d}model.wrl"
+  echo "       ${d}measurements.json, ${d}preview_*.png"
+done
+echo "scan index: $work/store/index.sqlite (bodybooth-host scans --control SOCKET lists it)"
+echo "the booth end to end works"
