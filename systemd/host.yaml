@@ -13,7 +13,7 @@ port: 7410
 # with their booth and status (received, reconstructing, done, failed).
 store_dir: /var/lib/bodybooth-host/store
 
-# The camera file from `bodybooth-host calibrate` (required).
+# The camera file from `bodybooth-host calibrate` (required unless workers is 0).
 cameras: /var/lib/bodybooth-host/cameras.json
 
 # Certificates from `bodybooth-certs` (required): the booths' CA, and this host's own.

@@ -28,8 +28,6 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
   file("control_socket", c.control_socket);
   if (c.store_dir.empty())
     r.fail("store_dir is required");
-  if (c.cameras.empty())
-    r.fail("cameras is required (the camera file from `bodybooth-host calibrate`)");
   const YAML::Node tls = root["tls"];
   if (!tls)
     r.fail("tls is required (ca, cert, key; see `bodybooth-certs`)");
@@ -44,6 +42,8 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
   r.get(root, "workers", "workers", c.workers);
   if (c.workers < 0 || c.workers > 64)
     r.fail(root["workers"], "workers must be 0 (store only) … 64");
+  if (c.cameras.empty() && c.workers > 0)
+    r.fail("cameras is required to reconstruct (the camera file from `bodybooth-host calibrate`)");
   r.get(root, "textured", "textured", c.textured);
   r.millis(root, "idle_timeout_ms", "idle_timeout_ms", c.idle_timeout);
   if (c.idle_timeout.count() < 100)

@@ -30,7 +30,8 @@ Server::Server(ServerConfig config, ScanStore& store)
       tls_(link::makeContext(config_.tls, true)),
       acceptor_(io_),
       store_pool_(2) {
-  cameras_ = camera::readCameras(config_.cameras);
+  if (config_.workers > 0)
+    cameras_ = camera::readCameras(config_.cameras);
   const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config_.listen_address),
                                          config_.port);
   try {
