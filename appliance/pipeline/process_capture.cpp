@@ -217,8 +217,10 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
                           o.analysis.quality.end());
     const cv::Mat overlay = vision::drawOverlay(
         capture.views.at(v), o.silhouette ? &*o.silhouette : nullptr, o.analysis, viewLabel(v));
-    record.overlay = std::string(scan::viewName(v)) + "_overlay.png";
-    scan::writePng(out_dir / record.overlay, overlay);
+    // The overlay is a photograph with lines on it: a JPEG is a sixth of a PNG's size and
+    // six times faster to write (it was most of the appliance's time and of the upload).
+    record.overlay = std::string(scan::viewName(v)) + "_overlay.jpg";
+    scan::writeJpeg(out_dir / record.overlay, overlay, 90);
   }
   const auto& front = manifest.views[ViewId::Front].joints;
   if (front.contains("l_fingertip") && front.contains("r_fingertip")) {

@@ -76,7 +76,10 @@ Server::~Server() {
 }
 
 void Server::stop() {
-  stopping_ = true;
+  {
+    std::lock_guard lock(work_mutex_);
+    stopping_ = true;
+  }
   work_ready_.notify_all();
   io_.stop();
 }
@@ -219,8 +222,11 @@ asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackag
   ack.mutable_ack()->set_scan_id(package.scan_id());
   ack.mutable_ack()->set_already_stored(result == PutResult::AlreadyStored);
   booth->conn->send(ack);
-  if (result == PutResult::Stored)
+  if (result == PutResult::Stored) {
+    std::lock_guard lock(work_mutex_);
+    ++work_signals_;
     work_ready_.notify_one();
+  }
 }
 
 asio::awaitable<void> Server::acceptControl() {
@@ -307,10 +313,16 @@ void Server::reconstructLoop() {
   pipeline::ReconstructOptions options;
   options.textured = config_.textured;
   while (!stopping_) {
+    uint64_t seen = 0;
+    {
+      std::lock_guard lock(work_mutex_);
+      seen = work_signals_;
+    }
     std::optional<ScanRecord> next = store_.claimNext();
     if (!next) {
+      // Sleeps until a scan is stored after the claim above looked (none is missed).
       std::unique_lock lock(work_mutex_);
-      work_ready_.wait_for(lock, std::chrono::seconds(1));
+      work_ready_.wait(lock, [&] { return stopping_ || work_signals_ != seen; });
       continue;
     }
     const pipeline::ScanReport r =

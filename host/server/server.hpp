@@ -70,6 +70,7 @@ class Server {
   std::vector<std::thread> workers_;
   std::mutex work_mutex_;
   std::condition_variable work_ready_;
+  uint64_t work_signals_ = 0;  // scans stored, under work_mutex_
   std::atomic<bool> stopping_{false};
   std::atomic<int> finished_{0};
 };

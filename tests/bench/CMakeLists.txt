@@ -17,3 +17,15 @@ if(BODYBOOTH_BUILD_HOST)
   target_compile_definitions(recon_bench PRIVATE
     BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
 endif()
+
+if(BODYBOOTH_BUILD_HOST)
+  add_executable(link_bench link_bench.cpp)
+  target_link_libraries(link_bench PRIVATE bodybooth_server bodybooth_uplink bodybooth_pipeline
+                                           bodybooth_calib bodybooth_sys benchmark::benchmark
+                                           bodybooth_warnings)
+  target_compile_definitions(link_bench PRIVATE
+    BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1"
+    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
+    BODYBOOTHD="$<TARGET_FILE:bodyboothd>")
+  add_dependencies(link_bench bodyboothd)
+endif()
