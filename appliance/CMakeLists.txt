@@ -1,6 +1,8 @@
 add_subdirectory(vision)
 add_subdirectory(pipeline)
 add_subdirectory(booth)
+add_subdirectory(gpio)
+add_subdirectory(camera)
 add_subdirectory(uplink)
 add_subdirectory(daemon)
 add_subdirectory(app)

@@ -7,6 +7,9 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# The booth's hardware: libgpiod 1.6 (C++ bindings) and libcamera 0.0.3.
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiodcxx>=1.6)
+pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera>=0.0.3)
 # The appliance ↔ host link: protobuf frames over Boost.Asio with OpenSSL.
 find_package(Protobuf 3.21 REQUIRED)
 find_package(Boost 1.74 REQUIRED)

@@ -16,9 +16,11 @@
 
 #include "appliance/booth/fakes.hpp"
 #include "appliance/booth/session.hpp"
+#include "appliance/camera/libcamera_cameras.hpp"
 #include "appliance/daemon/config.hpp"
 #include "appliance/daemon/lines.hpp"
 #include "appliance/daemon/parameters.hpp"
+#include "appliance/gpio/gpiod_lines.hpp"
 #include "appliance/uplink/uplink.hpp"
 #include "common/log/log.hpp"
 #include "common/sys/memory.hpp"
@@ -72,20 +74,23 @@ class Requests {
   v1::Status status_;
 };
 
-// One booth: its backends and its session, built from a configuration.
+// One booth: its link, its hardware backends and its session, built from a configuration.
 struct Booth {
   daemon::DaemonConfig config;
   std::string yaml;  // the running configuration, as text (parameters change it)
-  std::unique_ptr<booth::ReplayCameras> cameras;
-  std::unique_ptr<daemon::TimedScriptLines> lines;
+  std::unique_ptr<booth::Cameras> cameras;
+  std::unique_ptr<booth::Lines> lines;
   std::unique_ptr<daemon::CommandPrompter> prompter;
   std::unique_ptr<booth::ScanSession> session;
   std::unique_ptr<uplink::Uplink> link;
+  std::string hardware_error;  // why there is no session ("" when there is one)
 
-  void build(const daemon::DaemonConfig& c, std::string text, bool keep_lines,
-             const uplink::RequestHandler& handler) {
-    auto next_cameras = std::make_unique<booth::ReplayCameras>(
-        booth::ReplayCameras::captureDirectory(c.replay_dir));
+  // Applies a configuration. The link and the hardware are kept while their settings stay
+  // the same (a device is held by one owner at a time); a replay starts its script again;
+  // `reopen` reopens the hardware anyway (after a device fault). Hardware that cannot be
+  // opened leaves the booth without a session, hardware_error saying why; the rest applies.
+  void build(const daemon::DaemonConfig& c, std::string text, const uplink::RequestHandler& handler,
+             bool reopen = false) {
     if (!link || !c.uplink || !config.uplink || !(*c.uplink == *config.uplink)) {
       link.reset();  // stops the old link; the spool keeps what it had not delivered
       if (c.uplink) {
@@ -93,12 +98,43 @@ struct Booth {
         link->start();
       }
     }
+    const bool same_cameras = cameras && !reopen && c.camera_backend == config.camera_backend &&
+                              c.camera_backend == "libcamera" && c.libcamera == config.libcamera;
+    const bool same_lines =
+        lines && !reopen && c.gpio_backend == config.gpio_backend &&
+        (c.gpio_backend == "script" ? c.script_presses_ms == config.script_presses_ms
+                                    : c.gpiod == config.gpiod);
     config = c;
     yaml = std::move(text);
-    cameras = std::move(next_cameras);
-    if (!keep_lines || !lines) {
-      lines = std::make_unique<daemon::TimedScriptLines>(config.script_presses_ms,
-                                                         booth::Millis(200), g_interrupt);
+    session.reset();
+    hardware_error.clear();
+    try {
+      if (!same_lines) {
+        lines.reset();
+        if (config.gpio_backend == "libgpiod")
+          lines = std::make_unique<gpio::GpiodLines>(config.gpiod);
+        else
+          lines = std::make_unique<daemon::TimedScriptLines>(config.script_presses_ms,
+                                                             booth::Millis(200), g_interrupt);
+      }
+      if (!same_cameras) {
+        cameras.reset();
+        if (config.camera_backend == "libcamera") {
+          auto cams = std::make_unique<camera::LibcameraCameras>(config.libcamera);
+          for (const std::string& d : cams->describe()) {
+            BB_LOG(camera, Info) << d;
+          }
+          cameras = std::move(cams);
+        } else {
+          cameras = std::make_unique<booth::ReplayCameras>(
+              booth::ReplayCameras::captureDirectory(config.replay_dir));
+        }
+      }
+    } catch (const std::exception& e) {
+      hardware_error = e.what();
+      if (lines)
+        lines->setLeds(booth::LedPattern::Error);
+      return;
     }
     prompter = std::make_unique<daemon::CommandPrompter>(config.prompts);
     session = std::make_unique<booth::ScanSession>(*cameras, *lines, *prompter, config.session);
@@ -132,7 +168,7 @@ class Daemon {
     std::signal(SIGPIPE, SIG_IGN);  // a host gone mid-write is an error code, not our end
     try {
       const std::string text = config::readConfigFile(config_path_);
-      b_.build(daemon::parseConfig(text, config_path_.string()), text, false, handler());
+      b_.build(daemon::parseConfig(text, config_path_.string()), text, handler());
     } catch (const std::exception& e) {
       std::cerr << "bodyboothd: " << e.what() << "\n";
       return 1;
@@ -167,12 +203,26 @@ class Daemon {
       booth::Millis idle = booth::Millis(250);
       if (watchdog)
         idle = std::min(idle, booth::Millis(static_cast<long>(watchdog_us / 2000)));
+      if (!b_.session) {
+        // A device is missing or failed: keep serving (status, parameters, the uplink) and
+        // try it again every few seconds until it is back.
+        hardwareFault(idle);
+        if (watchdog)
+          sd_notify(0, "WATCHDOG=1");
+        continue;
+      }
       booth::SessionResult r;
-      if (scan_requested) {
-        publish("scanning");
-        r = b_.session->runScan();
-      } else {
-        r = b_.session->runOnce(idle);
+      try {
+        if (scan_requested) {
+          publish("scanning");
+          r = b_.session->runScan();
+        } else {
+          r = b_.session->runOnce(idle);
+        }
+      } catch (const std::exception& e) {  // a device went away under the session
+        b_.session.reset();
+        b_.hardware_error = e.what();
+        continue;
       }
       if (watchdog)
         sd_notify(0, "WATCHDOG=1");
@@ -186,9 +236,15 @@ class Daemon {
       report(r);
       if (b_.config.exit_after_scans > 0 && scans_ >= b_.config.exit_after_scans)
         break;
-      // A replayed booth starts its script again: plates first.
-      b_.build(b_.config, b_.yaml, true, handler());
-      refreshPlates();
+      // A replayed booth starts its script again: plates first. A scan that failed on a
+      // camera reopens the cameras, so that one that went away is found when it is back.
+      const bool camera_fault = r.outcome == booth::Outcome::Failed &&
+                                b_.config.camera_backend == "libcamera" &&
+                                r.error.find("camera") != std::string::npos;
+      if (b_.config.camera_backend == "replay" || camera_fault)
+        b_.build(b_.config, b_.yaml, handler(), camera_fault);
+      if (b_.session)
+        refreshPlates();
     }
     if (!g_stop && b_.link)
       drain();
@@ -223,7 +279,7 @@ class Daemon {
             daemon::setParameter(b_.yaml, q.set_parameter().key(), q.set_parameter().value());
         const daemon::DaemonConfig next =
             daemon::parseConfig(text, "parameter " + q.set_parameter().key());
-        b_.build(next, text, true, handler());
+        b_.build(next, text, handler());
         r.set_ok(true);
         r.set_message(q.set_parameter().key() + " = " + q.set_parameter().value());
         BB_LOG(booth, Info) << "parameter set by the host: " << r.message();
@@ -232,13 +288,17 @@ class Daemon {
       }
     } else if (q.has_refresh_background()) {
       if (b_.config.camera_backend == "replay")
-        b_.build(b_.config, b_.yaml, true, handler());  // the replay starts from its plates
-      std::string error;
-      r.set_ok(refreshPlates(&error));
+        b_.build(b_.config, b_.yaml, handler());  // the replay starts from its plates
+      std::string error = b_.hardware_error;
+      r.set_ok(b_.session && refreshPlates(&error));
       r.set_message(r.ok() ? "background plates refreshed" : error);
     } else if (q.has_start_scan()) {
-      pending_scans_.push_back(std::move(p));
-      return true;
+      if (!b_.session) {
+        r.set_message("cannot scan: " + b_.hardware_error);
+      } else {
+        pending_scans_.push_back(std::move(p));
+        return true;
+      }
     } else {
       r.set_message("unknown request");
     }
@@ -251,6 +311,8 @@ class Daemon {
   bool refreshPlates(std::string* error_out = nullptr) {
     std::string error;
     last_refresh_ = Clock::now();
+    if (!b_.session)
+      return false;
     const bool ok = b_.session->refreshPlates(error);
     if (!ok) {
       BB_LOG(booth, Error) << error;
@@ -263,7 +325,7 @@ class Daemon {
   void reload() {
     try {
       const std::string text = config::readConfigFile(config_path_);
-      b_.build(daemon::parseConfig(text, config_path_.string()), text, true, handler());
+      b_.build(daemon::parseConfig(text, config_path_.string()), text, handler());
       refreshPlates();
       BB_LOG(booth, Info) << "configuration reloaded from " << config_path_.string();
       sd_notify(0, "STATUS=configuration reloaded");
@@ -296,6 +358,28 @@ class Daemon {
       pending.reply(std::move(rep));
     }
     pending_scans_.clear();
+  }
+
+  void hardwareFault(booth::Millis idle) {
+    if (b_.hardware_error != reported_fault_) {
+      BB_LOG(booth, Error) << "the booth cannot scan: " << b_.hardware_error
+                           << "; trying again every 5 s";
+      sd_notifyf(0, "STATUS=hardware error: %s", b_.hardware_error.c_str());
+      reported_fault_ = b_.hardware_error;
+      publish("hardware error: " + b_.hardware_error);
+    }
+    std::this_thread::sleep_for(idle);
+    if (Clock::now() - last_retry_ >= std::chrono::seconds(5)) {
+      last_retry_ = Clock::now();
+      b_.build(b_.config, b_.yaml, handler(), true);
+      if (b_.session) {
+        BB_LOG(booth, Info) << "the hardware is back";
+        reported_fault_.clear();
+        sd_notify(0, "STATUS=idle");
+        refreshPlates();
+        publish("idle");
+      }
+    }
   }
 
   // Before a bounded run ends: let the uplink deliver what was spooled.
@@ -331,6 +415,8 @@ class Daemon {
   Requests requests_;
   std::vector<Requests::Pending> pending_scans_;  // replied when the scan ends
   Clock::time_point last_refresh_{};
+  Clock::time_point last_retry_ = Clock::now();
+  std::string reported_fault_;
   int scans_ = 0;
   std::string last_outcome_ = "none";
   std::string last_error_;

@@ -1,5 +1,7 @@
 #include "appliance/daemon/config.hpp"
 
+#include <optional>
+
 #include "common/config/yaml_reader.hpp"
 
 namespace bodybooth::daemon {
@@ -19,24 +21,77 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   if (c.exit_after_scans < 0)
     r.fail(root["exit_after_scans"], "exit_after_scans must be 0 (serve) or a positive count");
   if (const YAML::Node cams = root["cameras"]) {
-    r.only(cams, "cameras", {"backend", "replay_dir"});
+    r.only(cams, "cameras",
+           {"backend", "replay_dir", "front", "side", "width", "height", "buffers"});
     r.get(cams, "backend", "cameras.backend", c.camera_backend);
     std::string dir;
     r.get(cams, "replay_dir", "cameras.replay_dir", dir);
     c.replay_dir = dir;
-    if (c.camera_backend != "replay")
-      r.fail(cams["backend"], "cameras.backend \"" + c.camera_backend +
-                                  "\": this build has the replay backend only");
-    if (c.replay_dir.empty())
-      r.fail(cams, "cameras.replay_dir is required by the replay backend");
+    camera::LibcameraConfig& lc = c.libcamera;
+    r.get(cams, "front", "cameras.front", lc.front_id);
+    r.get(cams, "side", "cameras.side", lc.side_id);
+    r.get(cams, "width", "cameras.width", lc.width);
+    r.get(cams, "height", "cameras.height", lc.height);
+    r.get(cams, "buffers", "cameras.buffers", lc.buffers);
+    if (c.camera_backend == "replay") {
+      if (c.replay_dir.empty())
+        r.fail(cams, "cameras.replay_dir is required by the replay backend");
+    } else if (c.camera_backend == "libcamera") {
+      if (lc.width < 64 || lc.height < 64 || lc.width > 8192 || lc.height > 8192)
+        r.fail(cams, "cameras.width and cameras.height must be 64 … 8192");
+      if (lc.buffers < 2 || lc.buffers > 16)
+        r.fail(cams["buffers"], "cameras.buffers must be 2 … 16 (drivers stream only with 2)");
+    } else {
+      r.fail(cams["backend"],
+             "cameras.backend \"" + c.camera_backend + "\" is not one of replay, libcamera");
+    }
   }
   if (const YAML::Node gpio = root["gpio"]) {
-    r.only(gpio, "gpio", {"backend", "presses_ms"});
+    r.only(gpio, "gpio",
+           {"backend", "presses_ms", "chip", "button", "trigger_front", "trigger_side", "led_ready",
+            "led_busy", "led_error", "button_active_low", "debounce_ms"});
     r.get(gpio, "backend", "gpio.backend", c.gpio_backend);
     r.get(gpio, "presses_ms", "gpio.presses_ms", c.script_presses_ms);
-    if (c.gpio_backend != "script")
+    gpio::GpiodConfig& g = c.gpiod;
+    std::string chip;
+    r.get(gpio, "chip", "gpio.chip", chip);
+    // A line is its name, or its offset on gpio.chip.
+    auto line = [&](const char* key, bool required) -> std::optional<gpio::LineRef> {
+      const YAML::Node n = gpio[key];
+      const std::string path = std::string("gpio.") + key;
+      if (!n || (n.IsScalar() && n.Scalar().empty())) {
+        if (required && c.gpio_backend == "libgpiod")
+          r.fail(gpio, path + " is required by the libgpiod backend (a line name or offset)");
+        return std::nullopt;
+      }
+      gpio::LineRef ref;
+      ref.chip = chip;
+      int offset = -1;
+      if (YAML::convert<int>::decode(n, offset)) {
+        if (chip.empty() || offset < 0)
+          r.fail(n, path + ": an offset needs gpio.chip (or give the line's name)");
+        ref.offset = offset;
+      } else {
+        r.get(gpio, key, path, ref.name);
+      }
+      return ref;
+    };
+    if (auto b = line("button", true))
+      g.button = *b;
+    if (auto t = line("trigger_front", true))
+      g.trigger_front = *t;
+    if (auto t = line("trigger_side", true))
+      g.trigger_side = *t;
+    g.led_ready = line("led_ready", false);
+    g.led_busy = line("led_busy", false);
+    g.led_error = line("led_error", false);
+    r.get(gpio, "button_active_low", "gpio.button_active_low", g.button_active_low);
+    r.millis(gpio, "debounce_ms", "gpio.debounce_ms", g.debounce);
+    if (g.debounce.count() < 0 || g.debounce.count() > 500)
+      r.fail(gpio["debounce_ms"], "gpio.debounce_ms must be 0 … 500");
+    if (c.gpio_backend != "script" && c.gpio_backend != "libgpiod")
       r.fail(gpio["backend"],
-             "gpio.backend \"" + c.gpio_backend + "\": this build has the script backend only");
+             "gpio.backend \"" + c.gpio_backend + "\" is not one of script, libgpiod");
   }
   if (const YAML::Node s = root["scan"]) {
     r.only(s, "scan",

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "appliance/booth/session.hpp"
+#include "appliance/camera/libcamera_cameras.hpp"
+#include "appliance/gpio/gpiod_lines.hpp"
 #include "appliance/uplink/uplink.hpp"
 #include "common/config/yaml_reader.hpp"
 
@@ -18,10 +20,12 @@ using config::ConfigError;
 
 struct DaemonConfig {
   std::string appliance_id = "booth";
-  std::string camera_backend = "replay";       // replay (libcamera: not yet in this build)
-  std::filesystem::path replay_dir;            // a capture directory
-  std::string gpio_backend = "script";         // script (libgpiod: not yet in this build)
-  std::vector<int> script_presses_ms;          // button presses, ms after start (script backend)
+  std::string camera_backend = "replay";       // replay or libcamera
+  std::filesystem::path replay_dir;            // a capture directory (replay)
+  camera::LibcameraConfig libcamera;           // (libcamera)
+  std::string gpio_backend = "script";         // script or libgpiod
+  std::vector<int> script_presses_ms;          // button presses, ms after start (script)
+  gpio::GpiodConfig gpiod;                     // (libgpiod)
   booth::Millis idle_refresh{30000};           // background refresh period while idle
   std::map<std::string, std::string> prompts;  // step → shell command ("" = none)
   std::optional<uplink::UplinkConfig> uplink;  // unset: scans stay in the spool

@@ -50,9 +50,8 @@ TEST(DaemonConfigTest, MistakesAreNamedWithTheirLine) {
             std::string::npos);
   EXPECT_NE(error("cameras: {backend: replay, replay_dir: /r}\n").find("spool_dir is not set"),
             std::string::npos);
-  EXPECT_NE(error("spool_dir: /s\ncameras: {backend: libcamera}\n")
-                .find("booth.yaml:2: cameras.backend \"libcamera\""),
-            std::string::npos);
+  EXPECT_EQ(error("spool_dir: /s\ncameras: {backend: v4l2}\n"),
+            "booth.yaml:2: cameras.backend \"v4l2\" is not one of replay, libcamera");
   EXPECT_NE(error("spool_dir: /s\ncameras: {backend: replay}\n").find("replay_dir is required"),
             std::string::npos);
   EXPECT_NE(error("spool_dir: [unclosed\n").find("booth.yaml:"), std::string::npos);
@@ -84,6 +83,34 @@ TEST(DaemonConfigTest, VisionAndUplinkSectionsAreRead) {
             "booth.yaml:2: uplink.port 0 is not a TCP port");
   EXPECT_NE(error("spool_dir: /s\nsegmentation: {coverage: 2}\n").find("coverage"),
             std::string::npos);
+}
+
+TEST(DaemonConfigTest, HardwareBackendsAreRead) {
+  const DaemonConfig c = parseConfig(
+      "spool_dir: /s\ncameras: {backend: libcamera, front: 'platform/vimc.0 Sensor B', width: "
+      "1280, height: 960}\ngpio: {backend: libgpiod, chip: gpiochip1, button: 17, trigger_front: "
+      "cam0-trigger, trigger_side: cam1-trigger, led_error: 5, debounce_ms: 30}\n",
+      "x");
+  EXPECT_EQ(c.camera_backend, "libcamera");
+  EXPECT_EQ(c.libcamera.front_id, "platform/vimc.0 Sensor B");
+  EXPECT_EQ(c.libcamera.side_id, "");
+  EXPECT_EQ(c.libcamera.width, 1280);
+  EXPECT_EQ(c.gpio_backend, "libgpiod");
+  EXPECT_EQ(c.gpiod.button.describe(), "gpiochip1 line 17");
+  EXPECT_EQ(c.gpiod.trigger_front.describe(), "line \"cam0-trigger\" on gpiochip1");
+  ASSERT_TRUE(c.gpiod.led_error);
+  EXPECT_EQ(c.gpiod.led_error->offset, 5);
+  EXPECT_FALSE(c.gpiod.led_ready);
+  EXPECT_EQ(c.gpiod.debounce.count(), 30);
+
+  EXPECT_EQ(error("spool_dir: /s\ngpio: {backend: libgpiod, button: b, trigger_front: f}\n"),
+            "booth.yaml:2: gpio.trigger_side is required by the libgpiod backend (a line name or "
+            "offset)");
+  EXPECT_EQ(error("spool_dir: /s\ngpio: {backend: libgpiod, button: 3, trigger_front: f, "
+                  "trigger_side: s}\n"),
+            "booth.yaml:2: gpio.button: an offset needs gpio.chip (or give the line's name)");
+  EXPECT_EQ(error("spool_dir: /s\ncameras: {backend: libcamera, buffers: 1}\n"),
+            "booth.yaml:2: cameras.buffers must be 2 … 16 (drivers stream only with 2)");
 }
 
 TEST(DaemonParametersTest, SetsOneKeyAndTheResultValidatesLikeTheFile) {

@@ -1,0 +1,3 @@
+bodybooth_library(bodybooth_gpio
+  SOURCES gpiod_lines.cpp
+  DEPS bodybooth_booth bodybooth_log PkgConfig::GPIOD)
