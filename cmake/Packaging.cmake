@@ -25,7 +25,7 @@ if(CMAKE_CROSSCOMPILING)
   # dpkg-shlibdeps reads the build machine's dpkg database: name the board's libraries.
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
-  set(bodybooth_board_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libstdc++6, libc6, ")
+  set(bodybooth_board_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libgpiod2, libcamera0.0.3, libstdc++6, libc6, ")
 else()
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
   set(bodybooth_board_libs "")

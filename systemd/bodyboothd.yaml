@@ -42,7 +42,9 @@ segmentation:
 silhouette:
   open_px: 3                # opening, then closing, square elements (odd; 1 = off)
   close_px: 3
-  min_area_fraction: 0.01   # a smaller largest region is "no subject"
+  min_area_fraction: 0.01   # a smaller largest region is "no subject"…
+  max_area_fraction: 0.5    # …and so is a larger one (the light or the camera changed)…
+  min_height_fraction: 0.25 # …and one shorter than this fraction of the image height
   cut_row: ~                # a fixed cut line (px); ~ = the top of the leg gap, per person
 joints:
   contour_t_arm: 0.035      # boundary corners: T_arm, T_d as fractions of the body height…

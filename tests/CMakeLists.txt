@@ -56,6 +56,12 @@ add_test(NAME cli.appliance_missing_capture
          COMMAND bodybooth-appliance process --capture /nonexistent --out ${CMAKE_CURRENT_BINARY_DIR}/x)
 set_tests_properties(cli.appliance_missing_capture PROPERTIES WILL_FAIL TRUE)
 
+# The real hardware backends against simulated hardware: run inside the HIL VM by
+# tests/hil/run, not by CTest (the devices exist only there).
+add_executable(appliance_hil_test hil/hil_test.cpp)
+target_link_libraries(appliance_hil_test PRIVATE bodybooth_gpio bodybooth_camera_libcamera
+                                                 GTest::gtest_main bodybooth_warnings)
+
 # Scripted tests start the programs themselves: on the build machine only.
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME cli.bodyboothd_sample

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <iostream>
 #include <memory>
@@ -29,6 +30,9 @@ namespace {
 using namespace bodybooth;
 namespace v1 = wire::v1;
 using Clock = std::chrono::steady_clock;
+
+// The exit status when a camera stopped under libcamera (systemd restarts the daemon).
+constexpr int kExitCameraStuck = 75;
 
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_reload{false};
@@ -241,6 +245,19 @@ class Daemon {
       const bool camera_fault = r.outcome == booth::Outcome::Failed &&
                                 b_.config.camera_backend == "libcamera" &&
                                 r.error.find("camera") != std::string::npos;
+      if (camera_fault) {
+        auto* cams = dynamic_cast<camera::LibcameraCameras*>(b_.cameras.get());
+        if (cams && !cams->healthy()) {
+          // libcamera 0.0.3 aborts when a camera whose device vanished is stopped: leave
+          // it alone and let systemd (Restart=on-failure) start the daemon afresh, which
+          // reports the missing camera and waits for it. The scan is already spooled.
+          BB_LOG(booth, Error) << "a camera stopped delivering frames; bodyboothd restarts "
+                                  "to open the cameras again";
+          sd_notify(0, "STATUS=restarting: a camera stopped delivering frames");
+          std::cout.flush();
+          std::_Exit(kExitCameraStuck);
+        }
+      }
       if (b_.config.camera_backend == "replay" || camera_fault)
         b_.build(b_.config, b_.yaml, handler(), camera_fault);
       if (b_.session)

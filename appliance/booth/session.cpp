@@ -159,7 +159,7 @@ fs::path ScanSession::spool(const fs::path& work, const std::string& scan_id) {
 
 SessionResult ScanSession::runOnce(Millis idle) {
   SessionResult result;
-  lines_.setLeds(LedPattern::Ready);
+  lines_.setLeds(idle_leds_);
   // Idle: a short press starts a scan; a long one is ignored here.
   for (;;) {
     const auto ev = lines_.waitButton(idle);
@@ -180,6 +180,8 @@ SessionResult ScanSession::runScan(SessionResult result) {
   auto finish = [&](Outcome outcome, const std::string& error) {
     result.outcome = outcome;
     result.error = error;
+    // A failed scan keeps the error pattern lit while idle, until the next press.
+    idle_leds_ = outcome == Outcome::Failed ? LedPattern::Error : LedPattern::Ready;
     lines_.setLeds(outcome == Outcome::Spooled ? LedPattern::Ready : LedPattern::Error);
     cameras_.unlockControls();
     return result;

@@ -63,6 +63,7 @@ class ScanSession {
   Prompter& prompter_;
   SessionConfig config_;
   cv::Mat plate_front_, plate_side_;
+  LedPattern idle_leds_ = LedPattern::Ready;  // Error after a failed scan
   std::map<scan::ViewId, cv::Mat> views_;
 };
 

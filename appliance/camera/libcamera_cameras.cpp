@@ -70,6 +70,7 @@ struct LibcameraCameras::Impl {
     int64_t after_ns = 0;
     std::optional<booth::Frame> frame;
     std::string error;  // set when the camera went away
+    int64_t last_completed_ns = 0;
     std::optional<int32_t> exposure_us;
     std::optional<float> gain;
     std::optional<std::array<float, 2>> colour_gains;
@@ -159,6 +160,7 @@ void LibcameraCameras::Impl::open(Cam& c, const std::shared_ptr<lc::Camera>& cam
   if (cam->start() != 0)
     throw CameraError(name + ": cannot start streaming");
   c.started = true;
+  c.last_completed_ns = monotonicNs();
   for (auto& r : c.requests) {
     if (cam->queueRequest(r.get()) != 0)
       throw CameraError(name + ": cannot queue a request");
@@ -175,6 +177,7 @@ void LibcameraCameras::Impl::completed(lc::Request* request) {
                          .value_or(static_cast<int64_t>(buffer->metadata().timestamp));
   {
     std::lock_guard lock(mutex);
+    c.last_completed_ns = monotonicNs();
     if (auto v = meta.get(lc::controls::ExposureTime))
       c.exposure_us = *v;
     if (auto v = meta.get(lc::controls::AnalogueGain))
@@ -339,6 +342,18 @@ booth::Cameras::Pair LibcameraCameras::collect(booth::Millis timeout) {
     c.wanted = false;
   }
   return out;
+}
+
+bool LibcameraCameras::healthy() const {
+  std::lock_guard lock(impl_->mutex);
+  const int64_t now = monotonicNs();
+  for (const auto& c : impl_->cams) {
+    // A streaming camera completes a request every frame; two seconds without one is a
+    // device that stopped.
+    if (c.error.empty() && now - c.last_completed_ns > 2'000'000'000)
+      return false;
+  }
+  return true;
 }
 
 std::vector<std::string> LibcameraCameras::describe() const {

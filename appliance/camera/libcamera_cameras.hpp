@@ -42,6 +42,11 @@ class LibcameraCameras : public booth::Cameras {
   void arm(bool front, bool side) override;
   Pair collect(booth::Millis timeout) override;
 
+  // False once a camera stopped completing requests (its device went away without libcamera
+  // noticing): libcamera 0.0.3 cannot stop such a camera without aborting the process, so
+  // the owner must not destroy this object but restart the process (systemd does).
+  bool healthy() const;
+
   // What the cameras are and how they were configured ("front: platform/vimc.0 Sensor B,
   // 1920x1080-BGR888, locks exposure gain"), for the log and the host's status.
   std::vector<std::string> describe() const;

@@ -130,10 +130,14 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   }
   vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
   if (const YAML::Node n = root["silhouette"]) {
-    r.only(n, "silhouette", {"open_px", "close_px", "min_area_fraction", "cut_row"});
+    r.only(n, "silhouette",
+           {"open_px", "close_px", "min_area_fraction", "max_area_fraction", "min_height_fraction",
+            "cut_row"});
     r.get(n, "open_px", "silhouette.open_px", sil.open_px);
     r.get(n, "close_px", "silhouette.close_px", sil.close_px);
     r.get(n, "min_area_fraction", "silhouette.min_area_fraction", sil.min_area_fraction);
+    r.get(n, "max_area_fraction", "silhouette.max_area_fraction", sil.max_area_fraction);
+    r.get(n, "min_height_fraction", "silhouette.min_height_fraction", sil.min_height_fraction);
     if (n["cut_row"] && !n["cut_row"].IsNull()) {
       int row = 0;
       r.get(n, "cut_row", "silhouette.cut_row", row);

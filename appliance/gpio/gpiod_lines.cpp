@@ -11,8 +11,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-gpiod::line findLine(const LineRef& ref) {
+// `near`: a line already found; a line on its chip is taken from the same chip object
+// (libgpiod's line_bulk holds lines of one chip object only).
+gpiod::line findLine(const LineRef& ref, const gpiod::line* near = nullptr) {
   try {
+    if (near && (ref.chip.empty() || ref.chip == near->get_chip().name())) {
+      gpiod::chip chip = near->get_chip();
+      gpiod::line line = ref.name.empty() ? chip.get_line(static_cast<unsigned>(ref.offset))
+                                          : chip.find_line(ref.name);
+      if (line)
+        return line;
+    }
     if (ref.name.empty()) {
       if (ref.chip.empty() || ref.offset < 0)
         throw GpioError("a GPIO line needs a name, or a chip and an offset");
@@ -80,7 +89,7 @@ GpiodLines::GpiodLines(const GpiodConfig& config) : impl_(std::make_unique<Impl>
     throw GpioError(config.button.describe() + ": cannot request it for edge events: " + e.what());
   }
   gpiod::line front = findLine(config.trigger_front);
-  gpiod::line side = findLine(config.trigger_side);
+  gpiod::line side = findLine(config.trigger_side, &front);
   if (front.get_chip().name() != side.get_chip().name())
     throw GpioError("the camera triggers (" + config.trigger_front.describe() + " on " +
                     front.get_chip().name() + ", " + config.trigger_side.describe() + " on " +

@@ -62,6 +62,10 @@ cv::Vec3f medianColour(const cv::Mat& bgr) {
 // discounting along it would hide a dark subject. Below 15° between E and the booth colour
 // there is no discount.
 constexpr float kMinBoothSin2 = 0.067f;  // sin²(15°)
+// A plate pixel darker than this (|E| in DN, squared) has no usable chromaticity or
+// brightness ratio (sensor noise alone moves α anywhere); there the distance |F − E| is
+// compared with the chromaticity threshold, which is what CD tends to as E → 0.
+constexpr float kDarkPlate2 = 20.f * 20.f;
 
 // The classification of one pixel from (possibly σ-scaled) colours. Returns the squared
 // chromaticity distortion after the booth discount through cd2 and α through alpha.
@@ -120,7 +124,10 @@ BODYBOOTH_SIMD_CLONES void classifyRowPlate(const uint8_t* __restrict f,
                            static_cast<float>(fe < ee) *  // α < 1
                            static_cast<float>(uu_ee >= kMinBoothSin2 * ee);
     const bool chroma = (cd2_ee - t2 * ee) * uu_ee > discount * ru_ee * ru_ee;
-    const bool subject = chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee);
+    const bool lit = chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee);
+    const float d0 = f0 - e0, d1 = f1 - e1, d2 = f2 - e2;
+    const bool dark = d0 * d0 + d1 * d1 + d2 * d2 > t2;
+    const bool subject = ee < kDarkPlate2 ? dark : lit;
     out[i] = static_cast<uint8_t>(-static_cast<int>(subject));
   }
 }
@@ -321,7 +328,7 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
 }
 
 cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                           const SegmentationOptions& options) {
+                           const SegmentationOptions& options, double* changed_fraction) {
   checkFrame(model, frame_bgr);
   const cv::Rect whole(cv::Point(0, 0), frame_bgr.size());
   const int step = options.coarse_step_px;
@@ -339,6 +346,9 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
                      coarse_mask.ptr<uint8_t>(y), coarse.cols, model.boothColour(),
                      options.alpha_low, options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
   }
+  if (changed_fraction)
+    *changed_fraction = static_cast<double>(cv::countNonZero(coarse_mask)) /
+                        static_cast<double>(coarse_mask.total());
   // Join the body's parts (an arm thinned by the averaging), then keep the largest region.
   cv::morphologyEx(coarse_mask, coarse_mask, cv::MORPH_CLOSE,
                    cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));

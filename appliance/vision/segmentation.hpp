@@ -86,9 +86,10 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
 // Where the subject is, so that the full-resolution work stays there: a pass over the frame
 // resampled at 1 / coarse_step_px, the largest region it finds (after a closing), scaled
 // back and widened by region_margin_px. Empty when nothing differs from the plate; the whole
-// frame for a statistical model.
+// frame for a statistical model. `changed_fraction`, when given, receives the fraction of
+// the coarse image that differs from the plate.
 cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                           const SegmentationOptions& options);
+                           const SegmentationOptions& options, double* changed_fraction = nullptr);
 
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
 // `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the

@@ -44,6 +44,12 @@ void SilhouetteOptions::check() const {
   if (!(min_area_fraction > 0.0 && min_area_fraction < 1.0)) {
     fail("min_area_fraction must be in (0, 1)");
   }
+  if (!(min_height_fraction >= 0.0 && min_height_fraction < 1.0)) {
+    fail("min_height_fraction must be in [0, 1)");
+  }
+  if (!(max_area_fraction > min_area_fraction && max_area_fraction <= 1.0)) {
+    fail("max_area_fraction must be in (min_area_fraction, 1]");
+  }
   if (border_margin_px < 0) {
     fail("border_margin_px must not be negative");
   }
@@ -145,7 +151,8 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
   return std::nullopt;
 }
 
-SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options) {
+SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options,
+                                   double changed_fraction) {
   SilhouetteResult result;
   Silhouette s;
   s.mask = cleaned;
@@ -158,6 +165,28 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
         "segmentation", "empty booth: no subject (largest region " +
                             std::to_string(static_cast<long>(s.area)) + " px, need " +
                             std::to_string(static_cast<long>(min_area)) + " px; image ≈ plate)"};
+    result.silhouette = std::move(s);
+    return result;
+  }
+  // A person in the booth covers a fifth of the frame at most; most of the frame unlike the
+  // plate is a changed scene (the light, a moved camera, a test pattern), not a subject.
+  const double changed = std::max(changed_fraction, s.area / static_cast<double>(cleaned.total()));
+  if (changed > options.max_area_fraction) {
+    result.failure = StepFailure{
+        "segmentation", "no subject: " + std::to_string(static_cast<int>(100.0 * changed)) +
+                            " % of the image differs from the background plate (the "
+                            "light or the camera changed: refresh the plates)"};
+    result.silhouette = std::move(s);
+    return result;
+  }
+  // A person standing in the booth spans a good part of the frame's height; a short region
+  // (a light flicker, a caption burnt into the image) is not one, wherever it is.
+  const int min_height = static_cast<int>(options.min_height_fraction * cleaned.rows);
+  if (s.bbox.height < min_height) {
+    result.failure = StepFailure{
+        "segmentation", "no subject: the largest region unlike the background plate is " +
+                            std::to_string(s.bbox.height) + " px tall, a person at least " +
+                            std::to_string(min_height) + " px"};
     result.silhouette = std::move(s);
     return result;
   }
@@ -188,12 +217,15 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options) {
-  const cv::Rect region = findSubjectRegion(model, frame_bgr, segmentation);
+  double coarse_changed = 0;  // over the whole image, from the coarse pass
+  const cv::Rect region = findSubjectRegion(model, frame_bgr, segmentation, &coarse_changed);
   cv::Mat raw;
   segment(model, frame_bgr, segmentation, raw, region);
+  const double changed = std::max(coarse_changed, static_cast<double>(cv::countNonZero(raw)) /
+                                                      static_cast<double>(raw.total()));
   cv::Mat cleaned = cleanMask(raw, options, region);
   refineBoundary(model, frame_bgr, segmentation, cleaned);
-  return extractSilhouette(cleaned, options);
+  return extractSilhouette(cleaned, options, changed);
 }
 
 }  // namespace bodybooth::vision

@@ -14,11 +14,13 @@
 namespace bodybooth::vision {
 
 struct SilhouetteOptions {
-  int open_px = 3;                   // square structuring element of the opening (px, odd; 1 = off)
-  int close_px = 3;                  // square structuring element of the closing (px, odd; 1 = off)
-  double min_area_fraction = 0.01;   // smallest subject, as a fraction of the image area
-  int border_margin_px = 1;          // a subject this close to the left/right/top edge is cut off
-  std::optional<int> fixed_cut_row;  // cut line fixed by config (px); unset = find the leg gap
+  int open_px = 3;                  // square structuring element of the opening (px, odd; 1 = off)
+  int close_px = 3;                 // square structuring element of the closing (px, odd; 1 = off)
+  double min_area_fraction = 0.01;  // smallest subject, as a fraction of the image area
+  double max_area_fraction = 0.5;   // more than this unlike the plate: the scene changed
+  double min_height_fraction = 0.25;  // a subject spans at least this of the image height
+  int border_margin_px = 1;           // a subject this close to the left/right/top edge is cut off
+  std::optional<int> fixed_cut_row;   // cut line fixed by config (px); unset = find the leg gap
   void check() const;
 };
 
@@ -44,7 +46,10 @@ struct SilhouetteResult {
   std::optional<Silhouette> silhouette;
   std::optional<StepFailure> failure;
 };
-SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options);
+// `changed_fraction`: how much of the image differed from the plate before the clean-up
+// (more than max_area_fraction is no subject; 0 = unknown, the largest region decides).
+SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options,
+                                   double changed_fraction = 0.0);
 
 // Morphological clean-up, largest component and hole filling only (no checks).
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);

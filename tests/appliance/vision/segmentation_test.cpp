@@ -120,6 +120,21 @@ namespace {
 
 // The vectorised, division-free plate kernel decides like the reference per-pixel
 // classification (distortion()) except within float rounding of a threshold.
+TEST(SegmentationTest, ABlackPlateIsDecidedByColourDistanceNotByNoise) {
+  // A black part of the scene (a test pattern's black bar, a dark booth corner): sensor noise
+  // of a few DN must not make it subject; a real change must.
+  SegmentationOptions o;
+  o.prefilter_px = 1;
+  cv::Mat plate(8, 64, CV_8UC3, cv::Scalar(1, 0, 2));
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  cv::Mat frame(8, 64, CV_8UC3, cv::Scalar(0, 2, 1));           // noise
+  frame(cv::Rect(40, 0, 24, 8)).setTo(cv::Scalar(30, 30, 30));  // a change
+  cv::Mat mask;
+  segment(model, frame, o, mask);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(0, 0, 40, 8))), 0);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(40, 0, 24, 8))), 24 * 8);
+}
+
 TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
   std::mt19937 rng(21);
   cv::Mat plate(64, 256, CV_8UC3);
@@ -149,8 +164,12 @@ TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
       const bool near = std::abs(d.cd_booth - o.chroma_threshold) < 0.05f ||
                         std::abs(d.alpha - o.alpha_low) < 1e-4f ||
                         std::abs(d.alpha - o.alpha_high) < 1e-4f;
+      const cv::Vec3f e = plate.at<cv::Vec3b>(y, x), f = frame.at<cv::Vec3b>(y, x);
+      // A plate pixel darker than 20 DN: the colour distance alone decides.
       const bool expected =
-          d.cd_booth > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
+          e.dot(e) < 400.f
+              ? cv::norm(f - e) > static_cast<double>(o.chroma_threshold)
+              : d.cd_booth > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
       subjects += expected;
       if (!near && expected != (mask.at<uint8_t>(y, x) != 0))
         ++disagreements;

@@ -38,6 +38,36 @@ TEST(SilhouetteTest, FixedCutLineWins) {
   EXPECT_TRUE(r.silhouette->cut_fixed);
 }
 
+TEST(SilhouetteTest, AChangedSceneIsNoSubject) {
+  // Most of the frame unlike the plate (a camera moved, the light changed, a test pattern):
+  // not a person, whichever edges it touches.
+  SilhouetteOptions o;
+  cv::Mat m = cv::Mat::zeros(240, 200, CV_8UC1);
+  cv::rectangle(m, cv::Rect(0, 0, 200, 180), 255, cv::FILLED);
+  const SilhouetteResult r = extractSilhouette(cleanMask(m, o), o);
+  ASSERT_TRUE(r.failure);
+  EXPECT_EQ(r.failure->step, "segmentation");
+  EXPECT_NE(r.failure->reason.find("no subject: 75 % of the image differs"), std::string::npos)
+      << r.failure->reason;
+  // Scattered changes all over the image (a moving test pattern) with a modest largest region.
+  const SilhouetteResult scattered = extractSilhouette(cleanMask(figure(), o), o, 0.7);
+  ASSERT_TRUE(scattered.failure);
+  EXPECT_NE(scattered.failure->reason.find("no subject: 70 %"), std::string::npos)
+      << scattered.failure->reason;
+  EXPECT_FALSE(extractSilhouette(cleanMask(figure(), o), o, 0.2).failure);
+  // A short region (a caption burnt into the frame) is no person either.
+  cv::Mat caption = cv::Mat::zeros(240, 200, CV_8UC1);
+  cv::rectangle(caption, cv::Rect(0, 0, 120, 20), 255, cv::FILLED);
+  const SilhouetteResult text = extractSilhouette(cleanMask(caption, o), o);
+  ASSERT_TRUE(text.failure);
+  EXPECT_NE(text.failure->reason.find("no subject: the largest region unlike the background "
+                                      "plate is 20 px tall, a person at least 60 px"),
+            std::string::npos)
+      << text.failure->reason;
+  o.max_area_fraction = 0.005;
+  EXPECT_THROW(o.check(), std::invalid_argument);
+}
+
 TEST(SilhouetteTest, EmptyBoothAndCutOffSubject) {
   SilhouetteOptions o;
   const SilhouetteResult empty =
