@@ -10,16 +10,30 @@ appliance_id: booth-1
 spool_dir: /var/spool/bodybooth
 
 cameras:
-  # replay: frames from a capture directory (laid out like tests/data/booth-s1), for
-  # demonstrations and tests. (libcamera: not in this build yet.)
+  # libcamera: the booth's two cameras. replay: frames from a capture directory (laid out
+  # like tests/data/booth-s1), for demonstrations and tests.
   backend: replay
   replay_dir: /usr/share/bodybooth/sample
+  front: ""                 # libcamera: the front camera's id ("" = the first in id order)
+  side: ""                  # the side camera's ("" = the second)
+  width: 1920               # capture size
+  height: 1080
+  buffers: 4                # requests queued per camera (drivers stream only with 2 or more)
 
 gpio:
-  # script: button presses at fixed times after start, for demonstrations and tests.
-  # (libgpiod: not in this build yet.)
+  # libgpiod: the booth's lines. script: button presses at fixed times after start
+  # (presses_ms), for demonstrations and tests.
   backend: script
   presses_ms: [1000]
+  chip: ""                  # "" = find the lines by name on any chip; or gpiochip0 for offsets
+  button: button            # a line name, or its offset on `chip`; to ground, pull-up requested
+  trigger_front: cam0-trigger
+  trigger_side: cam1-trigger  # on the trigger_front's chip: both switch in one request
+  led_ready: ""             # "" = no such LED
+  led_busy: ""
+  led_error: ""
+  button_active_low: true   # pressed = the line at ground
+  debounce_ms: 20
 
 scan:
   countdown_ms: 3000        # after each prompt, before the trigger; a long press cancels
