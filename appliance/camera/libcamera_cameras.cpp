@@ -272,36 +272,24 @@ LibcameraCameras::~LibcameraCameras() {
   impl_->manager->stop();
 }
 
-void LibcameraCameras::lockControls() {
+// Locked: auto exposure and white balance off, at the values of the last frame. Unlocked:
+// both back on. Only the controls the camera offers; applied to the requests queued next.
+void LibcameraCameras::setControls(bool locked) {
   Impl& m = *impl_;
   std::lock_guard lock(m.mutex);
   for (auto& c : m.cams) {
     const lc::ControlInfoMap& info = c.cam->controls();
     lc::ControlList list(lc::controls::controls);
     if (info.count(&lc::controls::AeEnable))
-      list.set(lc::controls::AeEnable, false);
-    if (info.count(&lc::controls::ExposureTime) && c.exposure_us)
+      list.set(lc::controls::AeEnable, !locked);
+    if (info.count(&lc::controls::AwbEnable))
+      list.set(lc::controls::AwbEnable, !locked);
+    if (locked && info.count(&lc::controls::ExposureTime) && c.exposure_us)
       list.set(lc::controls::ExposureTime, *c.exposure_us);
-    if (info.count(&lc::controls::AnalogueGain) && c.gain)
+    if (locked && info.count(&lc::controls::AnalogueGain) && c.gain)
       list.set(lc::controls::AnalogueGain, *c.gain);
-    if (info.count(&lc::controls::AwbEnable))
-      list.set(lc::controls::AwbEnable, false);
-    if (info.count(&lc::controls::ColourGains) && c.colour_gains)
+    if (locked && info.count(&lc::controls::ColourGains) && c.colour_gains)
       list.set(lc::controls::ColourGains, lc::Span<const float, 2>(*c.colour_gains));
-    c.next_controls = std::move(list);
-  }
-}
-
-void LibcameraCameras::unlockControls() {
-  Impl& m = *impl_;
-  std::lock_guard lock(m.mutex);
-  for (auto& c : m.cams) {
-    const lc::ControlInfoMap& info = c.cam->controls();
-    lc::ControlList list(lc::controls::controls);
-    if (info.count(&lc::controls::AeEnable))
-      list.set(lc::controls::AeEnable, true);
-    if (info.count(&lc::controls::AwbEnable))
-      list.set(lc::controls::AwbEnable, true);
     c.next_controls = std::move(list);
   }
 }

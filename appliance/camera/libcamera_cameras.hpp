@@ -37,8 +37,8 @@ class LibcameraCameras : public booth::Cameras {
  public:
   explicit LibcameraCameras(const LibcameraConfig& config);  // throws CameraError
   ~LibcameraCameras() override;
-  void lockControls() override;
-  void unlockControls() override;
+  void lockControls() override { setControls(true); }
+  void unlockControls() override { setControls(false); }
   void arm(bool front, bool side) override;
   Pair collect(booth::Millis timeout) override;
 
@@ -52,6 +52,7 @@ class LibcameraCameras : public booth::Cameras {
   std::vector<std::string> describe() const;
 
  private:
+  void setControls(bool locked);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

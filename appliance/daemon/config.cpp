@@ -121,26 +121,28 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
     r.only(n, "segmentation",
            {"prefilter_px", "alpha_low", "alpha_high", "chroma_threshold", "booth_shadow",
             "coverage"});
-    r.get(n, "prefilter_px", "segmentation.prefilter_px", seg.prefilter_px);
-    r.get(n, "alpha_low", "segmentation.alpha_low", seg.alpha_low);
-    r.get(n, "alpha_high", "segmentation.alpha_high", seg.alpha_high);
-    r.get(n, "chroma_threshold", "segmentation.chroma_threshold", seg.chroma_threshold);
-    r.get(n, "booth_shadow", "segmentation.booth_shadow", seg.booth_shadow);
-    r.get(n, "coverage", "segmentation.coverage", seg.coverage);
+    const auto field = r.fields(n, "segmentation");
+    field("prefilter_px", seg.prefilter_px);
+    field("alpha_low", seg.alpha_low);
+    field("alpha_high", seg.alpha_high);
+    field("chroma_threshold", seg.chroma_threshold);
+    field("booth_shadow", seg.booth_shadow);
+    field("coverage", seg.coverage);
   }
   vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
   if (const YAML::Node n = root["silhouette"]) {
     r.only(n, "silhouette",
            {"open_px", "close_px", "min_area_fraction", "max_area_fraction", "min_height_fraction",
             "cut_row"});
-    r.get(n, "open_px", "silhouette.open_px", sil.open_px);
-    r.get(n, "close_px", "silhouette.close_px", sil.close_px);
-    r.get(n, "min_area_fraction", "silhouette.min_area_fraction", sil.min_area_fraction);
-    r.get(n, "max_area_fraction", "silhouette.max_area_fraction", sil.max_area_fraction);
-    r.get(n, "min_height_fraction", "silhouette.min_height_fraction", sil.min_height_fraction);
+    const auto field = r.fields(n, "silhouette");
+    field("open_px", sil.open_px);
+    field("close_px", sil.close_px);
+    field("min_area_fraction", sil.min_area_fraction);
+    field("max_area_fraction", sil.max_area_fraction);
+    field("min_height_fraction", sil.min_height_fraction);
     if (n["cut_row"] && !n["cut_row"].IsNull()) {
       int row = 0;
-      r.get(n, "cut_row", "silhouette.cut_row", row);
+      field("cut_row", row);
       sil.fixed_cut_row = row;
     }
   }
@@ -149,12 +151,13 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
     r.only(n, "joints",
            {"contour_t_arm", "contour_t_d", "contour_t_angle_deg", "skeleton_t_arm", "skeleton_t_d",
             "skeleton_t_angle_deg"});
-    r.get(n, "contour_t_arm", "joints.contour_t_arm", joints.contour_t_arm);
-    r.get(n, "contour_t_d", "joints.contour_t_d", joints.contour_t_d);
-    r.get(n, "contour_t_angle_deg", "joints.contour_t_angle_deg", joints.contour_t_angle_deg);
-    r.get(n, "skeleton_t_arm", "joints.skeleton_t_arm", joints.skeleton_t_arm);
-    r.get(n, "skeleton_t_d", "joints.skeleton_t_d", joints.skeleton_t_d);
-    r.get(n, "skeleton_t_angle_deg", "joints.skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
+    const auto field = r.fields(n, "joints");
+    field("contour_t_arm", joints.contour_t_arm);
+    field("contour_t_d", joints.contour_t_d);
+    field("contour_t_angle_deg", joints.contour_t_angle_deg);
+    field("skeleton_t_arm", joints.skeleton_t_arm);
+    field("skeleton_t_d", joints.skeleton_t_d);
+    field("skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
   }
   r.get(root, "keep_colour", "keep_colour", c.session.pipeline.keep_colour);
 
@@ -164,11 +167,7 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
             "ack_timeout_ms", "backoff_min_ms", "backoff_max_ms", "drain_ms"});
     uplink::UplinkConfig up;
     r.get(u, "host", "uplink.host", up.host);
-    int port = up.port;
-    r.get(u, "port", "uplink.port", port);
-    if (port < 1 || port > 65535)
-      r.fail(u["port"], "uplink.port " + std::to_string(port) + " is not a TCP port");
-    up.port = static_cast<uint16_t>(port);
+    r.port(u, "port", "uplink.port", up.port, false);
     for (auto [key, out] :
          {std::pair{"ca", &up.tls.ca}, {"cert", &up.tls.cert}, {"key", &up.tls.key}}) {
       std::string v;

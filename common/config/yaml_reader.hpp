@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
@@ -50,6 +51,23 @@ class YamlReader {
     long v = out.count();
     get(map, key, path, v);
     out = std::chrono::milliseconds(v);
+  }
+
+  // A TCP port (0 only when `allow_any`: any free port).
+  void port(const YAML::Node& map, const std::string& key, const std::string& path, uint16_t& out,
+            bool allow_any) const {
+    int v = out;
+    get(map, key, path, v);
+    if (v < (allow_any ? 0 : 1) || v > 65535)
+      fail(map[key], path + " " + std::to_string(v) + " is not a TCP port");
+    out = static_cast<uint16_t>(v);
+  }
+
+  // A setter for the keys of one section: field("alpha_low", out) reads section.alpha_low.
+  auto fields(const YAML::Node& section, const std::string& name) const {
+    return [this, section, name](const char* key, auto& out) {
+      get(section, key, name + "." + key, out);
+    };
   }
 
   const std::string& origin() const { return origin_; }

@@ -12,11 +12,7 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
   std::string path;
   r.get(root, "host_id", "host_id", c.host_id);
   r.get(root, "listen", "listen", c.listen_address);
-  int port = c.port;
-  r.get(root, "port", "port", port);
-  if (port < 0 || port > 65535)
-    r.fail(root["port"], "port " + std::to_string(port) + " is not a TCP port");
-  c.port = static_cast<uint16_t>(port);
+  r.port(root, "port", "port", c.port, true);
   auto file = [&](const char* key, std::filesystem::path& out) {
     std::string v;
     r.get(root, key, key, v);
