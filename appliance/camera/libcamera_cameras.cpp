@@ -40,18 +40,6 @@ const std::array<Format, 3> kFormats = {{{lc::formats::RGB888, 3, -1},
 
 }  // namespace
 
-std::vector<std::string> listCameras() {
-  lc::CameraManager cm;
-  if (cm.start() != 0)
-    return {};
-  std::vector<std::string> out;
-  for (const auto& cam : cm.cameras()) {
-    out.push_back(cam->id());
-  }
-  cm.stop();
-  return out;
-}
-
 struct LibcameraCameras::Impl {
   struct Cam {
     std::string role;

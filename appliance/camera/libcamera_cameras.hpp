@@ -57,7 +57,4 @@ class LibcameraCameras : public booth::Cameras {
   std::unique_ptr<Impl> impl_;
 };
 
-// Every camera libcamera sees, as "id (model)", for error messages and `--list`.
-std::vector<std::string> listCameras();
-
 }  // namespace bodybooth::camera

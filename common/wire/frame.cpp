@@ -65,31 +65,6 @@ std::string encodeFrame(const v1::Frame& frame, const Limits& limits) {
   return out;
 }
 
-void FrameDecoder::feed(std::span<const uint8_t> bytes) {
-  if (start_ > 0 && start_ == buffer_.size()) {
-    buffer_.clear();
-    start_ = 0;
-  }
-  buffer_.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-}
-
-std::optional<v1::Frame> FrameDecoder::next() {
-  if (buffered() < kHeaderBytes)
-    return std::nullopt;
-  const auto* p = reinterpret_cast<const uint8_t*>(buffer_.data()) + start_;
-  const uint32_t length =
-      decodeHeader(std::span<const uint8_t, kHeaderBytes>(p, kHeaderBytes), limits_);
-  if (buffered() < kHeaderBytes + length)
-    return std::nullopt;
-  v1::Frame frame = decodeBody({p + kHeaderBytes, length});
-  start_ += kHeaderBytes + length;
-  if (start_ > (1u << 20) && start_ * 2 > buffer_.size()) {
-    buffer_.erase(0, start_);
-    start_ = 0;
-  }
-  return frame;
-}
-
 std::string_view kindOf(const v1::Frame& frame) {
   switch (frame.body_case()) {
     case v1::Frame::kHello:

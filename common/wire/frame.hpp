@@ -13,7 +13,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -47,22 +46,6 @@ v1::Frame decodeBody(std::span<const uint8_t> body);
 
 // Header and body, ready to write; throws WireError when the body exceeds the limit.
 std::string encodeFrame(const v1::Frame& frame, const Limits& limits = {});
-
-// Cuts a byte stream into frames, for any split of the bytes into chunks.
-class FrameDecoder {
- public:
-  explicit FrameDecoder(Limits limits = {}) : limits_(limits) {}
-  void feed(std::span<const uint8_t> bytes);
-  // The next whole frame, or nothing until more bytes arrive. Throws WireError on a bad
-  // frame; the decoder is then unusable (the connection must be closed).
-  std::optional<v1::Frame> next();
-  size_t buffered() const { return buffer_.size() - start_; }
-
- private:
-  Limits limits_;
-  std::string buffer_;
-  size_t start_ = 0;
-};
 
 // "hello", "package", …: what a frame carries, for logs and errors.
 std::string_view kindOf(const v1::Frame& frame);

@@ -9,7 +9,6 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
          {"host_id", "listen", "port", "port_file", "store_dir", "cameras", "tls", "workers",
           "textured", "control_socket", "idle_timeout_ms", "exit_after_scans"});
   ServerConfig c;
-  std::string path;
   r.get(root, "host_id", "host_id", c.host_id);
   r.get(root, "listen", "listen", c.listen_address);
   r.port(root, "port", "port", c.port, true);

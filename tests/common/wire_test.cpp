@@ -1,5 +1,5 @@
-// The link's frames and scan packages: round trips, every split of a byte stream, and each
-// kind of bad input named in its error.
+// The link's frames and scan packages: round trips, a stream read as a connection reads it, and
+// each kind of bad input named in its error.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -24,6 +24,23 @@ std::span<const uint8_t> bytes(const std::string& s) {
   return {reinterpret_cast<const uint8_t*>(s.data()), s.size()};
 }
 
+// The frames of a byte stream, read as link::readFrame reads a connection: a header, then
+// the body it announces. A partial frame at the end is left unread.
+std::vector<v1::Frame> decodeStream(const std::string& stream, const Limits& limits = {}) {
+  std::vector<v1::Frame> out;
+  const auto* p = reinterpret_cast<const uint8_t*>(stream.data());
+  size_t at = 0;
+  while (stream.size() - at >= kHeaderBytes) {
+    const uint32_t length =
+        decodeHeader(std::span<const uint8_t, kHeaderBytes>(p + at, kHeaderBytes), limits);
+    if (stream.size() - at - kHeaderBytes < length)
+      break;
+    out.push_back(decodeBody({p + at + kHeaderBytes, length}));
+    at += kHeaderBytes + length;
+  }
+  return out;
+}
+
 // Expects a WireError whose message contains `part`.
 template <typename F>
 void expectWireError(F&& f, const std::string& part) {
@@ -35,26 +52,18 @@ void expectWireError(F&& f, const std::string& part) {
   }
 }
 
-TEST(FrameTest, RoundTripsThroughEverySplitOfTheStream) {
+TEST(FrameTest, RoundTripsAndAPartialFrameWaits) {
   v1::Frame a = heartbeat(42);
   v1::Frame b;
   b.mutable_hello()->set_booth_id("booth-1");
   b.mutable_hello()->set_software("bodyboothd test");
   const std::string stream = encodeFrame(a) + encodeFrame(b) + encodeFrame(a);
-  for (size_t cut = 0; cut <= stream.size(); ++cut) {
-    FrameDecoder d;
-    std::vector<v1::Frame> got;
-    d.feed(bytes(stream.substr(0, cut)));
-    while (auto f = d.next())
-      got.push_back(*f);
-    d.feed(bytes(stream.substr(cut)));
-    while (auto f = d.next())
-      got.push_back(*f);
-    ASSERT_EQ(got.size(), 3u) << "cut at " << cut;
-    EXPECT_EQ(got[0].heartbeat().sent_unix_ms(), 42u);
-    EXPECT_EQ(got[1].hello().booth_id(), "booth-1");
-    EXPECT_EQ(d.buffered(), 0u);
-  }
+  const std::vector<v1::Frame> got = decodeStream(stream);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].heartbeat().sent_unix_ms(), 42u);
+  EXPECT_EQ(got[1].hello().booth_id(), "booth-1");
+  EXPECT_EQ(got[2].heartbeat().sent_unix_ms(), 42u);
+  EXPECT_EQ(decodeStream(stream.substr(0, stream.size() - 1)).size(), 2u);
 }
 
 TEST(FrameTest, HeaderIsMagicVersionFlagsLength) {
@@ -73,9 +82,7 @@ TEST(FrameTest, BadHeadersAreNamed) {
   auto decodeWith = [&](size_t at, char value) {
     std::string f = good;
     f[at] = value;
-    FrameDecoder d;
-    d.feed(bytes(f));
-    (void)d.next();
+    (void)decodeStream(f);
   };
   expectWireError([&] { decodeWith(0, 'X'); }, "bad magic");
   expectWireError([&] { decodeWith(5, 2); }, "protocol version 2");
@@ -84,13 +91,7 @@ TEST(FrameTest, BadHeadersAreNamed) {
   std::string empty = good.substr(0, kHeaderBytes);
   for (int i = 8; i < 12; ++i)
     empty[i] = 0;
-  expectWireError(
-      [&] {
-        FrameDecoder d;
-        d.feed(bytes(empty));
-        (void)d.next();
-      },
-      "empty body");
+  expectWireError([&] { (void)decodeStream(empty); }, "empty body");
 }
 
 TEST(FrameTest, LimitIsTheConfiguredOne) {
@@ -99,9 +100,7 @@ TEST(FrameTest, LimitIsTheConfiguredOne) {
   v1::Frame big;
   big.mutable_error()->set_reason(std::string(100, 'x'));
   expectWireError([&] { encodeFrame(big, small); }, "outside");
-  FrameDecoder d(small);
-  d.feed(bytes(encodeFrame(big)));
-  expectWireError([&] { (void)d.next(); }, "64-byte limit");
+  expectWireError([&] { (void)decodeStream(encodeFrame(big), small); }, "64-byte limit");
 }
 
 TEST(FrameTest, GarbageBodiesAndUnknownMessagesAreRefused) {
@@ -110,9 +109,7 @@ TEST(FrameTest, GarbageBodiesAndUnknownMessagesAreRefused) {
   const Header h = encodeHeader(static_cast<uint32_t>(unknown.size()));
   std::string frame(h.begin(), h.end());
   frame += unknown;
-  FrameDecoder d;
-  d.feed(bytes(frame));
-  expectWireError([&] { (void)d.next(); }, "no message this version knows");
+  expectWireError([&] { (void)decodeStream(frame); }, "no message this version knows");
   const std::string garbage = "\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF\xFF";
   expectWireError([&] { decodeBody(bytes(garbage)); }, "not a valid message");
 }
@@ -131,11 +128,8 @@ TEST(FrameTest, RandomCorruptionNeverCrashesTheDecoder) {
     for (int i = 0; i < flips; ++i)
       s[rng() % s.size()] = static_cast<char>(rng());
     s.resize(rng() % 3 == 0 ? rng() % s.size() : s.size());
-    FrameDecoder d;
-    d.feed(bytes(s));
     try {
-      while (d.next()) {
-      }
+      (void)decodeStream(s);
     } catch (const WireError&) {
       ++refused;
     }

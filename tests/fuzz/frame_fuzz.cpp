@@ -1,6 +1,6 @@
-// libFuzzer target: any byte stream fed to the frame decoder, in two chunks split where the
-// first byte says. The decoder must return frames or throw WireError, nothing else; every
-// frame it returns must encode again within the limits.
+// libFuzzer target: any byte stream decoded as a connection is read (link::readFrame): a
+// header, then the body it announces, until the bytes run out. Decoding must return frames or
+// throw WireError, nothing else; every frame returned must encode again within the limits.
 #include <cstddef>
 #include <cstdint>
 
@@ -8,20 +8,17 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bodybooth::wire;
-  if (size == 0)
-    return 0;
   Limits limits;
   limits.max_frame_bytes = 1u << 20;
-  FrameDecoder decoder(limits);
-  const size_t cut = data[0] % size;
+  size_t at = 0;
   try {
-    decoder.feed({data + 1, cut});
-    while (auto f = decoder.next()) {
-      (void)encodeFrame(*f);
-    }
-    decoder.feed({data + 1 + cut, size - 1 - cut});
-    while (auto f = decoder.next()) {
-      (void)encodeFrame(*f);
+    while (size - at >= kHeaderBytes) {
+      const uint32_t length =
+          decodeHeader(std::span<const uint8_t, kHeaderBytes>(data + at, kHeaderBytes), limits);
+      if (size - at - kHeaderBytes < length)
+        break;
+      (void)encodeFrame(decodeBody({data + at + kHeaderBytes, length}));
+      at += kHeaderBytes + length;
     }
   } catch (const WireError&) {
   }

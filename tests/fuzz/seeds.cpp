@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
   std::string all;
   for (size_t i = 0; i < frames.size(); ++i) {
     const std::string bytes = wire::encodeFrame(frames[i]);
-    std::ofstream(std::string(argv[1]) + "/frame" + std::to_string(i)) << '\x07' << bytes;
+    std::ofstream(std::string(argv[1]) + "/frame" + std::to_string(i)) << bytes;
     all += bytes;
   }
-  std::ofstream(std::string(argv[1]) + "/stream") << '\x30' << all;
+  std::ofstream(std::string(argv[1]) + "/stream") << all;
   return 0;
 }

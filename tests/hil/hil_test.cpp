@@ -134,9 +134,7 @@ camera::LibcameraConfig smallFrames() {
 }
 
 TEST(CameraTest, BothCamerasCaptureOneTriggerPairedBySensorTimestamps) {
-  const auto all = camera::listCameras();
-  ASSERT_GE(all.size(), 2u);
-  camera::LibcameraCameras cams(smallFrames());
+  camera::LibcameraCameras cams(smallFrames());  // throws unless two cameras are there
   for (const auto& d : cams.describe())
     std::cout << "  " << d << "\n";
   int64_t last = 0;
