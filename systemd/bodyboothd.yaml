@@ -16,9 +16,11 @@ cameras:
   replay_dir: /usr/share/bodybooth/sample
   front: ""                 # libcamera: the front camera's id ("" = the first in id order)
   side: ""                  # the side camera's ("" = the second)
-  width: 1920               # capture size
-  height: 1080
+  width: 1920               # capture size: exactly this, the size the cameras are calibrated
+  height: 1080              # at (a camera that would deliver another size is refused)
   buffers: 4                # requests queued per camera (drivers stream only with 2 or more)
+  lock_exposure: true       # refuse a camera that cannot fix its exposure (the plate and the
+                            # scan must share one); false: let it run on auto exposure
 
 gpio:
   # libgpiod: the booth's lines. script: button presses at fixed times after start

@@ -296,10 +296,24 @@ class Daemon {
             daemon::setParameter(b_.yaml, q.set_parameter().key(), q.set_parameter().value());
         const daemon::DaemonConfig next =
             daemon::parseConfig(text, "parameter " + q.set_parameter().key());
+        const std::string setting = q.set_parameter().key() + " = " + q.set_parameter().value();
+        const bool could_scan = b_.session != nullptr;
+        daemon::DaemonConfig before = b_.config;
+        std::string before_text = b_.yaml;
         b_.build(next, text, handler());
-        r.set_ok(true);
-        r.set_message(q.set_parameter().key() + " = " + q.set_parameter().value());
-        BB_LOG(booth, Info) << "parameter set by the host: " << r.message();
+        if (could_scan && !b_.session) {
+          // A value the hardware refuses (a size the cameras do not give): a booth set
+          // remotely stays usable, so the previous configuration comes back.
+          r.set_message(setting + " refused: " + b_.hardware_error +
+                        "; the previous value is kept");
+          b_.build(before, std::move(before_text), handler(), true);
+          BB_LOG(booth, Error) << "parameter from the host " << r.message();
+        } else {
+          r.set_ok(true);
+          r.set_message(setting);
+          BB_LOG(booth, Info) << "parameter set by the host: " << r.message();
+          noteRecovery();
+        }
       } catch (const std::exception& e) {
         r.set_message(e.what());
       }
@@ -346,6 +360,7 @@ class Daemon {
       refreshPlates();
       BB_LOG(booth, Info) << "configuration reloaded from " << config_path_.string();
       sd_notify(0, "STATUS=configuration reloaded");
+      noteRecovery();
     } catch (const std::exception& e) {
       BB_LOG(booth, Error) << "reload failed, keeping the running configuration: " << e.what();
     }
@@ -390,12 +405,20 @@ class Daemon {
       last_retry_ = Clock::now();
       b_.build(b_.config, b_.yaml, handler(), true);
       if (b_.session) {
-        BB_LOG(booth, Info) << "the hardware is back";
-        reported_fault_.clear();
-        sd_notify(0, "STATUS=idle");
         refreshPlates();
-        publish("idle");
+        noteRecovery();
       }
+    }
+  }
+
+  // After the hardware was opened again or a configuration applied: a booth that could not
+  // scan and now can says so.
+  void noteRecovery() {
+    if (b_.session && !reported_fault_.empty()) {
+      BB_LOG(booth, Info) << "the hardware is back";
+      reported_fault_.clear();
+      sd_notify(0, "STATUS=idle");
+      publish("idle");
     }
   }
 

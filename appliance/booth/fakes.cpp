@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
 namespace bodybooth::booth {
 
@@ -9,10 +10,17 @@ namespace fs = std::filesystem;
 
 std::deque<ReplayCameras::Shot> ReplayCameras::captureDirectory(const fs::path& dir) {
   const fs::path i = dir / "images";
-  return {{i / "background_front.jpg", i / "background_side.jpg"},
-          {i / "tpose_front.jpg", i / "tpose_side.jpg"},
-          {i / "joint_front.jpg", {}},
-          {i / "armsside_front.jpg", {}}};
+  std::deque<Shot> script = {{i / "background_front.jpg", i / "background_side.jpg"},
+                             {i / "tpose_front.jpg", i / "tpose_side.jpg"},
+                             {i / "joint_front.jpg", {}},
+                             {i / "armsside_front.jpg", {}}};
+  for (const Shot& shot : script) {
+    for (const fs::path& p : {shot.front, shot.side}) {
+      if (!p.empty() && !fs::is_regular_file(p))
+        throw std::runtime_error("replay camera: no capture " + p.string());
+    }
+  }
+  return script;
 }
 
 void ReplayCameras::arm(bool front, bool side) {

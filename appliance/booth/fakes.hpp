@@ -21,7 +21,8 @@ class ReplayCameras : public Cameras {
     double skew_ms = 0.2;
   };
   explicit ReplayCameras(std::deque<Shot> script) : script_(std::move(script)) {}
-  // The booth's order from a capture directory: plates, T-pose, joint view, arms-side view.
+  // The booth's order from a capture directory: plates, T-pose, joint view, arms-side view;
+  // throws std::runtime_error naming the first image that is not there.
   static std::deque<Shot> captureDirectory(const std::filesystem::path& dir);
 
   void lockControls() override { locked_ = true; }

@@ -98,14 +98,20 @@ void LibcameraCameras::Impl::open(Cam& c, const std::shared_ptr<lc::Camera>& cam
   sc.pixelFormat = chosen->format;
   sc.size = {static_cast<unsigned>(config.width), static_cast<unsigned>(config.height)};
   sc.bufferCount = static_cast<unsigned>(std::max(2, config.buffers));
+  const std::string requested = std::to_string(config.width) + "x" + std::to_string(config.height) +
+                                "-" + chosen->format.toString();
   const auto status = c.cfg->validate();
   if (status == lc::CameraConfiguration::Invalid)
-    throw CameraError(name + ": refuses " + std::to_string(config.width) + "x" +
-                      std::to_string(config.height) + "-" + chosen->format.toString());
-  if (sc.pixelFormat != chosen->format)
-    throw CameraError(name + ": changed the pixel format to " + sc.pixelFormat.toString());
+    throw CameraError(name + ": refuses " + requested);
+  // The cameras' calibration holds for one image size: a camera that would deliver another
+  // size (or format) is refused, naming what it offers instead; more buffers are fine.
+  if (sc.pixelFormat != chosen->format || sc.size != lc::Size(static_cast<unsigned>(config.width),
+                                                              static_cast<unsigned>(config.height)))
+    throw CameraError(name + ": refuses " + requested + " (it would deliver " + sc.size.toString() +
+                      "-" + sc.pixelFormat.toString() +
+                      "; set cameras.width and cameras.height to a size it gives)");
   if (status == lc::CameraConfiguration::Adjusted) {
-    BB_LOG(camera, Warning) << name << ": configuration adjusted to " << sc.toString();
+    BB_LOG(camera, Info) << name << ": configuration adjusted to " << sc.toString();
   }
   if (cam->configure(c.cfg.get()) != 0)
     throw CameraError(name + ": cannot be configured as " + sc.toString());
@@ -138,6 +144,17 @@ void LibcameraCameras::Impl::open(Cam& c, const std::shared_ptr<lc::Camera>& cam
   for (const lc::ControlId* id : lockable) {
     if (info.count(id))
       c.lockable.push_back(id->name());
+  }
+  // The plate and the scan must share one exposure, or the whole booth reads as changed.
+  if (config.lock_exposure && !info.count(&lc::controls::ExposureTime)) {
+    std::string list;
+    for (const auto& [id, range] : info)
+      list += (list.empty() ? "" : ", ") + id->name();
+    throw CameraError(name +
+                      ": refuses to lock its exposure: it has no ExposureTime control (it "
+                      "offers " +
+                      (list.empty() ? std::string("no controls") : list) +
+                      "); cameras.lock_exposure: false lets it run on its own exposure");
   }
   cam->requestCompleted.connect(this, &Impl::completed);
   cam->disconnected.connect(this, [this, &c] {

@@ -6,7 +6,8 @@
 // are paired by their sensor timestamps (free-running sensors; a sensor with an external
 // trigger input wired to the trigger line exposes on the pulse itself). lockControls() fixes
 // exposure time, analogue gain and white balance (colour gains) at the values of the last
-// frame, where the camera offers those controls.
+// frame, where the camera offers those controls. A camera that would deliver another size
+// than the one asked for, or that cannot lock its exposure, is refused with a CameraError.
 #pragma once
 
 #include <memory>
@@ -24,6 +25,9 @@ struct LibcameraConfig {
   int width = 1920;
   int height = 1080;
   int buffers = 4;  // requests queued per stream (at least 2)
+  // A camera without an ExposureTime control is refused (its auto exposure would change
+  // between the background plate and the scan); false accepts it.
+  bool lock_exposure = true;
   bool operator==(const LibcameraConfig&) const = default;
 };
 

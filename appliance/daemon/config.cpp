@@ -21,8 +21,9 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   if (c.exit_after_scans < 0)
     r.fail(root["exit_after_scans"], "exit_after_scans must be 0 (serve) or a positive count");
   if (const YAML::Node cams = root["cameras"]) {
-    r.only(cams, "cameras",
-           {"backend", "replay_dir", "front", "side", "width", "height", "buffers"});
+    r.only(
+        cams, "cameras",
+        {"backend", "replay_dir", "front", "side", "width", "height", "buffers", "lock_exposure"});
     r.get(cams, "backend", "cameras.backend", c.camera_backend);
     std::string dir;
     r.get(cams, "replay_dir", "cameras.replay_dir", dir);
@@ -33,6 +34,7 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
     r.get(cams, "width", "cameras.width", lc.width);
     r.get(cams, "height", "cameras.height", lc.height);
     r.get(cams, "buffers", "cameras.buffers", lc.buffers);
+    r.get(cams, "lock_exposure", "cameras.lock_exposure", lc.lock_exposure);
     if (c.camera_backend == "replay") {
       if (c.replay_dir.empty())
         r.fail(cams, "cameras.replay_dir is required by the replay backend");

@@ -81,7 +81,7 @@ std::map<std::string, Camera> camerasFromJson(std::string_view text, std::string
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax, or a number out of range
     throw fail(std::string("not JSON: ") + e.what());
   }
   if (!doc.is_object() || !doc.contains("schema") || !doc["schema"].is_string()) {

@@ -211,7 +211,7 @@ Manifest manifestFromJson(std::string_view text, std::string_view origin) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax, or a number out of range
     r.fail("", std::string("not valid JSON (") + e.what() + ")");
   }
   if (!j.is_object()) {

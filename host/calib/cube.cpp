@@ -32,7 +32,7 @@ Cube loadCube(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax, or a number out of range
     throw CalibrationError(origin + ": not valid JSON (" + e.what() + ")");
   }
   auto fail = [&](const std::string& where, const std::string& why) {

@@ -93,6 +93,11 @@ grep -q "booth booth-1: idle" "$work/status.txt" || fail "status: $(cat "$work/s
 if "$host" booth booth-1 set segmentation.chroma_threshold banana --control "$work/host.sock" \
   2> "$work/bad-set.txt"; then fail "a bad parameter was accepted"; fi
 grep -q "segmentation.chroma_threshold" "$work/bad-set.txt" || fail "bad parameter: $(cat "$work/bad-set.txt")"
+# A valid value the hardware refuses (no capture there): refused, the booth keeps scanning.
+if "$host" booth booth-1 set cameras.replay_dir "$work/no-such-capture" --control "$work/host.sock" \
+  2> "$work/hw-set.txt"; then fail "a value the cameras refuse was accepted"; fi
+grep -q "refused: .*no-such-capture.*the previous value is kept" "$work/hw-set.txt" ||
+  fail "refused by the hardware: $(cat "$work/hw-set.txt")"
 "$host" booth booth-1 status --control "$work/host.sock" | grep -q "chroma_threshold: 9.5" ||
   fail "the parameter is not in the running configuration"
 "$host" booth booth-1 scan --control "$work/host.sock" > "$work/scan.txt" || fail "scan: $(cat "$work/scan.txt")"

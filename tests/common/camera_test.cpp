@@ -85,6 +85,7 @@ TEST(CameraFileTest, RejectsForeignAndMalformedFiles) {
     return std::string("accepted");
   };
   EXPECT_NE(message("{").find("cams.json: not JSON"), std::string::npos);
+  EXPECT_NE(message(R"({"cameras": {"f": 1e999}})").find("cams.json: not JSON"), std::string::npos);
   EXPECT_NE(message(R"({"cameras": {}})").find("no \"schema\""), std::string::npos);
   EXPECT_NE(message(R"({"schema": "bodybooth.cameras/2", "cameras": {}})").find("expected"),
             std::string::npos);

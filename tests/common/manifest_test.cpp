@@ -81,6 +81,7 @@ void expectRejected(const std::string& text, const std::string& fragment) {
 TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
   const std::string id = newScanId();
   expectRejected("{", "not valid JSON");
+  expectRejected(R"({"schema": "bodybooth.scan/1", "skew_ms": 1e4041})", "not valid JSON");
   expectRejected("[1,2]", "expected a JSON object");
   expectRejected(R"({"type": "FeatureCollection"})", "no 'schema' field");
   expectRejected(R"({"schema": "geojson/1"})", "not a bodybooth scan manifest");
@@ -110,7 +111,9 @@ TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
 // Randomised corruption: every mutation of a valid manifest is either read back or rejected
 // with ScanFormatError — never a crash or another exception.
 TEST(ManifestTest, CorruptedManifestsAreRejectedCleanly) {
-  const std::string good = toJson(sampleManifest());
+  Manifest m = sampleManifest();
+  m.scan_id = "0f8fad5b-d9cb-469f-a165-70867728950e";  // the same cases every run
+  const std::string good = toJson(m);
   std::mt19937 rng(7);
   const std::string alphabet = "{}[]\":,0123456789.-eE truefalsnul\\";
   int rejected = 0;

@@ -126,11 +126,23 @@ TEST_F(GpioTest, AMissingLineOrChipIsNamed) {
   }
 }
 
+// vimc's test pattern: a size its scaler gives exactly (small: the VM emulates every
+// instruction), and no exposure control to lock.
 camera::LibcameraConfig smallFrames() {
   camera::LibcameraConfig c;
-  c.width = 640;  // small frames: the VM emulates every instruction
+  c.width = 636;
   c.height = 480;
+  c.lock_exposure = false;
   return c;
+}
+
+std::string refusal(const camera::LibcameraConfig& c) {
+  try {
+    camera::LibcameraCameras cams(c);
+  } catch (const camera::CameraError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 TEST(CameraTest, BothCamerasCaptureOneTriggerPairedBySensorTimestamps) {
@@ -147,7 +159,8 @@ TEST(CameraTest, BothCamerasCaptureOneTriggerPairedBySensorTimestamps) {
     ASSERT_TRUE(pair.front && pair.side);
     EXPECT_FALSE(pair.front->image.empty());
     EXPECT_EQ(pair.front->image.type(), CV_8UC3);
-    EXPECT_GE(pair.front->image.cols, 600);
+    EXPECT_EQ(pair.front->image.cols, 636);
+    EXPECT_EQ(pair.front->image.rows, 480);
     EXPECT_GT(pair.front->sensor_timestamp_ns, last);
     last = pair.front->sensor_timestamp_ns;
     const double skew_ms = std::abs(static_cast<double>(pair.front->sensor_timestamp_ns -
@@ -174,6 +187,29 @@ TEST(CameraTest, AMissingCameraIsNamed) {
               std::string::npos)
         << e.what();
   }
+}
+
+// vimc's scaler gives 636 columns for 640: the calibration would not hold, so the camera is
+// refused with what it would deliver instead.
+TEST(CameraTest, ACameraThatWouldDeliverAnotherSizeIsRefused) {
+  camera::LibcameraConfig c = smallFrames();
+  c.width = 640;
+  const std::string e = refusal(c);
+  std::cout << "  " << e << "\n";
+  EXPECT_NE(e.find("front camera platform/vimc.0"), std::string::npos) << e;
+  EXPECT_NE(e.find("refuses 640x480-RGB888 (it would deliver 636x480-RGB888"), std::string::npos)
+      << e;
+}
+
+TEST(CameraTest, ACameraThatCannotLockItsExposureIsRefused) {
+  camera::LibcameraConfig c = smallFrames();
+  c.lock_exposure = true;
+  const std::string e = refusal(c);
+  std::cout << "  " << e << "\n";
+  EXPECT_NE(e.find("front camera platform/vimc.0"), std::string::npos) << e;
+  EXPECT_NE(e.find("refuses to lock its exposure: it has no ExposureTime control"),
+            std::string::npos)
+      << e;
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ check backends "$rc"
 cat > /tmp/booth.yaml << YAML
 appliance_id: hil-booth
 spool_dir: /tmp/spool
-cameras: {backend: libcamera, width: 640, height: 480}
+cameras: {backend: libcamera, width: 636, height: 480, lock_exposure: false}
 gpio: {backend: libgpiod, button: button, trigger_front: cam0-trigger, trigger_side: cam1-trigger,
        led_ready: led-ready, led_busy: led-busy, led_error: led-error}
 scan: {countdown_ms: 200, capture_timeout_ms: 10000, max_skew_ms: 100, max_retries: 0}
@@ -79,7 +79,7 @@ supervise() {
 supervise &
 supervisor=$!
 daemon_alive() { kill -0 "$(cat /tmp/daemon.pid)" 2> /dev/null; }
-led() { cat $SYS/sim_gpio$1/value; }
+
 press() { echo pull-down > $SYS/sim_gpio2/pull; sleep 0.3; echo pull-up > $SYS/sim_gpio2/pull; }
 wait_for 900 grep -q 'bodyboothd ready' /tmp/daemon.log
 check daemon-starts $?
@@ -116,6 +116,33 @@ check daemon-recovers $?
 daemon_alive
 check daemon-still-running $?
 say "daemon exits: $(cat /tmp/daemon.exits 2> /dev/null | tr '\n' ' ')"
+
+# ---- cameras that refuse the configuration (a size vimc does not give, an exposure lock it
+# cannot make), then the configuration mended; SIGHUP applies each
+reconfigure() {
+  sed "s/^cameras: .*/cameras: {backend: libcamera, $1}/" /tmp/booth.yaml > /tmp/booth.new
+  mv /tmp/booth.new /tmp/booth.yaml
+  kill -HUP "$(cat /tmp/daemon.pid)"
+}
+cp /tmp/booth.yaml /tmp/booth.orig
+reconfigure 'width: 640, height: 480, lock_exposure: false'
+wait_for 900 grep -q 'cannot scan: front camera .*refuses 640x480-RGB888 (it would deliver 636x480' /tmp/daemon.log
+check daemon-reports-refused-size $?
+grep 'refuses 640x480' /tmp/daemon.log | head -1 | sed 's/^/  /'
+wait_for 50 sh -c "[ \"\$(cat $SYS/sim_gpio3/value)\$(cat $SYS/sim_gpio5/value)\" = 01 ]"
+check daemon-led-error-refused $?
+reconfigure 'width: 636, height: 480, lock_exposure: true'
+wait_for 900 grep -q 'cannot scan: front camera .*refuses to lock its exposure' /tmp/daemon.log
+check daemon-reports-refused-control $?
+grep 'refuses to lock' /tmp/daemon.log | head -1 | sed 's/^/  /'
+cp /tmp/booth.orig /tmp/booth.yaml
+kill -HUP "$(cat /tmp/daemon.pid)"
+wait_for 900 sh -c "[ \$(grep -c 'the hardware is back' /tmp/daemon.log) -ge 2 ]"
+check daemon-recovers-from-refusal $?
+wait_for 300 sh -c "[ \"\$(cat $SYS/sim_gpio3/value)\$(cat $SYS/sim_gpio5/value)\" = 10 ]"
+check daemon-led-ready-again $?
+daemon_alive
+check daemon-running-after-refusals $?
 
 kill -TERM "$(cat /tmp/daemon.pid)"
 wait $supervisor

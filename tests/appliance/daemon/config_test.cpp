@@ -95,6 +95,10 @@ TEST(DaemonConfigTest, HardwareBackendsAreRead) {
   EXPECT_EQ(c.libcamera.front_id, "platform/vimc.0 Sensor B");
   EXPECT_EQ(c.libcamera.side_id, "");
   EXPECT_EQ(c.libcamera.width, 1280);
+  EXPECT_TRUE(c.libcamera.lock_exposure);  // by default a camera must lock its exposure
+  EXPECT_FALSE(
+      parseConfig("spool_dir: /s\ncameras: {backend: libcamera, lock_exposure: false}\n", "x")
+          .libcamera.lock_exposure);
   EXPECT_EQ(c.gpio_backend, "libgpiod");
   EXPECT_EQ(c.gpiod.button.describe(), "gpiochip1 line 17");
   EXPECT_EQ(c.gpiod.trigger_front.describe(), "line \"cam0-trigger\" on gpiochip1");
@@ -109,6 +113,9 @@ TEST(DaemonConfigTest, HardwareBackendsAreRead) {
   EXPECT_EQ(error("spool_dir: /s\ngpio: {backend: libgpiod, button: 3, trigger_front: f, "
                   "trigger_side: s}\n"),
             "booth.yaml:2: gpio.button: an offset needs gpio.chip (or give the line's name)");
+  EXPECT_NE(error("spool_dir: /s\ncameras: {backend: libcamera, lock_exposure: maybe}\n")
+                .find("booth.yaml:2: cameras.lock_exposure"),
+            std::string::npos);
   EXPECT_EQ(error("spool_dir: /s\ncameras: {backend: libcamera, buffers: 1}\n"),
             "booth.yaml:2: cameras.buffers must be 2 … 16 (drivers stream only with 2)");
 }

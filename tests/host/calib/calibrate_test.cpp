@@ -149,6 +149,7 @@ TEST_F(BadCalibrationInputTest, MalformedCubeFiles) {
     return std::string();
   };
   EXPECT_NE(write("{").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(write("{\"marks\": [1e999]}").find("not valid JSON"), std::string::npos);
   EXPECT_NE(write("{\"marks\": 3}").find("marks: missing or not a list"), std::string::npos);
   EXPECT_NE(write("{\"marks\": [{\"id\": 1}]}").find("marks[0]: malformed mark"),
             std::string::npos);
