@@ -173,3 +173,107 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
 }
 
 }  // namespace bodybooth::vision
+
+namespace bodybooth::vision {
+
+TrackingModel TrackingModel::scaledTo(int frame_width) const {
+  const double s = static_cast<double>(frame_width) / width;
+  TrackingModel m = *this;
+  for (ArmModel& a : m.arms) {
+    a.shoulder *= s;
+    a.upper_px *= s;
+    a.lower_px *= s;
+    a.hand_px *= s;
+  }
+  m.neck *= s;
+  m.head_top *= s;
+  m.width = frame_width;
+  m.height = static_cast<int>(std::lround(height * s));
+  return m;
+}
+
+BodyTracker::BodyTracker(cv::Mat plate_bgr, TrackingModel model, TrackOptions options,
+                         SegmentationOptions segmentation, SilhouetteOptions silhouette)
+    : plate_(std::move(plate_bgr)),
+      scan_model_(model),
+      options_(options),
+      segmentation_(segmentation),
+      silhouette_(silhouette) {
+  options_.check();
+  if (plate_.empty() || plate_.type() != CV_8UC3)
+    throw std::invalid_argument("tracking: the background plate is not an 8-bit colour image");
+  if (model.width <= 0 || model.height <= 0)
+    throw std::invalid_argument("tracking: the scan model has no image size");
+  const Vec2 up = model.head_top - model.neck;
+  scan_tilt_ = std::atan2(up.x(), -up.y());
+}
+
+namespace {
+std::string sizeText(int w, int h) {
+  return std::to_string(w) + "×" + std::to_string(h);
+}
+bool sameShape(int w1, int h1, int w2, int h2) {
+  const double s = static_cast<double>(w1) / w2;
+  return std::abs(static_cast<double>(h1) / h2 - s) <= 0.01 * s;
+}
+}  // namespace
+
+// The first frame fixes the resolution: the plate and the model are scaled to it.
+void BodyTracker::prepare(const cv::Mat& frame) {
+  if (!sameShape(frame.cols, frame.rows, scan_model_.width, scan_model_.height))
+    throw std::invalid_argument("frames are " + sizeText(frame.cols, frame.rows) +
+                                ", not the shape of the scan's " +
+                                sizeText(scan_model_.width, scan_model_.height) + " front camera");
+  if (!sameShape(frame.cols, frame.rows, plate_.cols, plate_.rows))
+    throw std::invalid_argument("the background is " + sizeText(plate_.cols, plate_.rows) +
+                                ", not the shape of the " + sizeText(frame.cols, frame.rows) +
+                                " frames");
+  cv::Mat plate = plate_;
+  if (plate.size() != frame.size())
+    cv::resize(plate_, plate, frame.size(), 0, 0, cv::INTER_AREA);
+  background_ = BackgroundModel::fromPlate(plate, segmentation_);
+  model_ = scan_model_.scaledTo(frame.cols);
+}
+
+BodyTrack BodyTracker::track(const cv::Mat& frame) {
+  if (!background_)
+    prepare(frame);
+  if (frame.size() != background_->size())
+    throw std::invalid_argument("a frame is " + sizeText(frame.cols, frame.rows) +
+                                ", the first was " +
+                                sizeText(background_->size().width, background_->size().height));
+  BodyTrack out;
+  const SilhouetteResult s = silhouetteOfFrame(*background_, frame, segmentation_, silhouette_);
+  if (!s.silhouette) {
+    const std::string why = "no subject: " + s.failure->step + ": " + s.failure->reason;
+    for (ArmTrack& arm : out.arms)
+      arm.shoulder_joint = arm.elbow_joint = arm.wrist_joint = {JointState::Lost, 0, 0, why};
+    return out;
+  }
+  out.silhouette = s.silhouette->mask;
+  const cv::Mat& mask = out.silhouette;
+  for (size_t a = 0; a < 2; ++a)
+    out.arms[a] = trackArm(mask, model_.arms[a], options_);
+  // Head: the top of the silhouette within a head's width of the neck's column.
+  const Vec2 neck = model_.neck;
+  const int half = static_cast<int>(std::lround(0.6 * (neck.y() - model_.head_top.y())));
+  const int x0 = std::max(0, static_cast<int>(neck.x()) - half);
+  const int x1 = std::min(mask.cols - 1, static_cast<int>(neck.x()) + half);
+  for (int y = 0; y < static_cast<int>(neck.y()) && !out.head_tilt_deg; ++y) {
+    double sum = 0;
+    int n = 0;
+    for (int x = x0; x <= x1; ++x) {
+      if (mask.at<uint8_t>(y, x)) {
+        sum += x;
+        ++n;
+      }
+    }
+    if (n > 0) {
+      const double tilt = std::atan2(sum / n - neck.x(), neck.y() - y) - scan_tilt_;
+      out.head_tilt_deg = tilt * 180.0 / std::numbers::pi;
+    }
+  }
+  return out;
+}
+
+}  // namespace bodybooth::vision

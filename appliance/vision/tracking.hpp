@@ -18,6 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "appliance/vision/segmentation.hpp"
+#include "appliance/vision/silhouette.hpp"
+
 namespace bodybooth::vision {
 
 using Vec2 = Eigen::Vector2d;
@@ -62,5 +65,43 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
 
 // Elevation of a → b above the horizontal, degrees, measured towards `outward`.
 double elevationDeg(const Vec2& a, const Vec2& b, int outward);
+
+// What tracking needs of a person's scan: both arms (the subject's left, right), the neck
+// joint and the head top, in the pixels of a front-camera image of `width` columns.
+struct TrackingModel {
+  std::array<ArmModel, 2> arms;
+  Vec2 neck, head_top;
+  int width = 0, height = 0;
+  TrackingModel scaledTo(int frame_width) const;  // the same at another resolution
+};
+
+// One frame's tracking: both arms and the head's sideways lean about the neck joint against
+// the scan's (nullopt when the head is not found); `silhouette` is empty and every joint
+// lost (with the reason) when the frame shows no subject.
+struct BodyTrack {
+  std::array<ArmTrack, 2> arms;  // left, right
+  std::optional<double> head_tilt_deg;
+  cv::Mat silhouette;
+};
+
+// Tracks frames of one camera against its empty-booth plate (§7.2.1). The plate and the
+// model may be at another resolution of the same camera than the frames: both are scaled to
+// the first frame. Frames of another shape throw std::invalid_argument naming both sizes.
+class BodyTracker {
+ public:
+  BodyTracker(cv::Mat plate_bgr, TrackingModel model, TrackOptions options = {},
+              SegmentationOptions segmentation = {}, SilhouetteOptions silhouette = {});
+  BodyTrack track(const cv::Mat& frame_bgr);
+
+ private:
+  void prepare(const cv::Mat& frame);
+  cv::Mat plate_;
+  TrackingModel scan_model_, model_;
+  TrackOptions options_;
+  SegmentationOptions segmentation_;
+  SilhouetteOptions silhouette_;
+  std::optional<BackgroundModel> background_;
+  double scan_tilt_ = 0;
+};
 
 }  // namespace bodybooth::vision

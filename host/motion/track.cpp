@@ -92,117 +92,76 @@ cv::Mat overlay(const cv::Mat& frame, const cv::Mat& silhouette, const FrameAngl
 
 }  // namespace
 
-static TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& options) {
+vision::TrackingModel trackingModel(const fs::path& scan_dir) {
   scan::Manifest m;
   try {
-    m = scan::readManifest(req.scan_dir);
+    m = scan::readManifest(scan_dir);
   } catch (const std::exception& e) {
     throw TrackError(std::string("scan: ") + e.what());
   }
   const auto fv = m.views.find(scan::ViewId::Front);
   if (fv == m.views.end() || fv->second.size.width <= 0)
-    throw TrackError(req.scan_dir.string() + ": the scan has no front view");
+    throw TrackError(scan_dir.string() + ": the scan has no front view");
   const scan::View& front = fv->second;
   auto need = [&](const std::string& name) {
     const auto it = front.joints.find(name);
     if (it == front.joints.end() || !it->second.allFinite())
-      throw TrackError(req.scan_dir.string() + ": the front view has no joint \"" + name + "\"");
+      throw TrackError(scan_dir.string() + ": the front view has no joint \"" + name + "\"");
     return it->second;
   };
   auto length = [&](const std::string& name) {
     const auto it = m.body.find(name);
     if (it == m.body.end() || !std::isfinite(it->second) || it->second <= 0)
-      throw TrackError(req.scan_dir.string() + ": the scan has no body parameter \"" + name + "\"");
+      throw TrackError(scan_dir.string() + ": the scan has no body parameter \"" + name + "\"");
     return it->second;
   };
+  vision::TrackingModel model;
+  for (int a = 0; a < 2; ++a) {
+    const std::string p = a == 0 ? "l_" : "r_";
+    model.arms[static_cast<size_t>(a)] = {need(p + "shoulder"), length(p + "upper_arm_px"),
+                                          length(p + "lower_arm_px"), length(p + "hand_px"),
+                                          a == 0 ? 1 : -1};
+  }
+  // Left/right: the subject's left arm appears on the image side its shoulder is on.
+  if (model.arms[0].shoulder.x() < model.arms[1].shoulder.x()) {
+    model.arms[0].outward = -1;
+    model.arms[1].outward = 1;
+  }
+  model.neck = need("skullbase");
+  model.head_top = need("head_top");
+  model.width = front.size.width;
+  model.height = front.size.height;
+  return model;
+}
 
+namespace {
+
+TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& options) {
+  const vision::TrackingModel model = trackingModel(req.scan_dir);
   FrameSource source(req.video);
   cv::Mat frame;
   std::string name;
   if (!source.next(frame, name))
     throw TrackError(req.video.string() + ": no frames");
-  const double scale = static_cast<double>(frame.cols) / front.size.width;
-  if (std::abs(static_cast<double>(frame.rows) / front.size.height - scale) > 0.01 * scale) {
-    throw TrackError(req.video.string() + ": frames are " + std::to_string(frame.cols) + "×" +
-                     std::to_string(frame.rows) + ", not the shape of the scan's " +
-                     std::to_string(front.size.width) + "×" + std::to_string(front.size.height) +
-                     " front camera");
-  }
   cv::Mat background = cv::imread(req.background.string(), cv::IMREAD_COLOR);
   if (background.empty())
     throw TrackError(req.background.string() + ": cannot read the background image");
-  if (background.size() != frame.size()) {
-    const double bs = static_cast<double>(frame.cols) / background.cols;
-    if (std::abs(static_cast<double>(frame.rows) / background.rows - bs) > 0.01 * bs) {
-      throw TrackError(req.background.string() + ": the background is " +
-                       std::to_string(background.cols) + "×" + std::to_string(background.rows) +
-                       ", not the shape of the " + std::to_string(frame.cols) + "×" +
-                       std::to_string(frame.rows) + " frames");
-    }
-    cv::resize(background, background, frame.size(), 0, 0, cv::INTER_AREA);
-  }
-  const vision::SegmentationOptions seg;
-  const vision::SilhouetteOptions sil;
-  const vision::BackgroundModel model = vision::BackgroundModel::fromPlate(background, seg);
-  std::array<vision::ArmModel, 2> arms;
-  for (int a = 0; a < 2; ++a) {
-    const std::string p = a == 0 ? "l_" : "r_";
-    arms[static_cast<size_t>(a)] = {
-        scale * need(p + "shoulder"), scale * length(p + "upper_arm_px"),
-        scale * length(p + "lower_arm_px"), scale * length(p + "hand_px"), a == 0 ? 1 : -1};
-  }
-  // Left/right: the subject's left arm appears on the image side its shoulder is on.
-  if (arms[0].shoulder.x() < arms[1].shoulder.x()) {
-    arms[0].outward = -1;
-    arms[1].outward = 1;
-  }
-  const Eigen::Vector2d neck = scale * need("skullbase");
-  const Eigen::Vector2d top = scale * need("head_top");
-  const double scan_tilt = std::atan2(top.x() - neck.x(), neck.y() - top.y());
-
+  vision::BodyTracker tracker(background, model, options);
   TrackResult result;
   std::vector<cv::Mat> silhouettes;
   std::vector<cv::Mat> images;
   do {
-    if (frame.size() != background.size()) {
-      throw TrackError(req.video.string() + ": frame " + name + " is " +
-                       std::to_string(frame.cols) + "×" + std::to_string(frame.rows) +
-                       ", the first frame was " + std::to_string(background.cols) + "×" +
-                       std::to_string(background.rows));
-    }
     FrameAngles f;
     f.frame = name;
-    const vision::SilhouetteResult s = vision::silhouetteOfFrame(model, frame, seg, sil);
-    cv::Mat mask;
-    if (s.silhouette) {
-      mask = s.silhouette->mask;
-      for (int a = 0; a < 2; ++a)
-        f.arms[static_cast<size_t>(a)] =
-            vision::trackArm(mask, arms[static_cast<size_t>(a)], options);
-      // Head: the top of the silhouette within a head's width of the neck's column.
-      const int half = static_cast<int>(std::lround(0.6 * (neck.y() - top.y())));
-      const int x0 = std::max(0, static_cast<int>(neck.x()) - half);
-      const int x1 = std::min(mask.cols - 1, static_cast<int>(neck.x()) + half);
-      for (int y = 0; y < static_cast<int>(neck.y()) && !f.head_tilt_deg; ++y) {
-        double sum = 0;
-        int n = 0;
-        for (int x = x0; x <= x1; ++x) {
-          if (mask.at<uint8_t>(y, x)) {
-            sum += x;
-            ++n;
-          }
-        }
-        if (n > 0) {
-          const double tilt = std::atan2(sum / n - neck.x(), neck.y() - y) - scan_tilt;
-          f.head_tilt_deg = tilt * 180.0 / std::numbers::pi;
-        }
-      }
-    } else {
-      const std::string why = "no subject: " + s.failure->step + ": " + s.failure->reason;
-      for (auto& arm : f.arms) {
-        arm.shoulder_joint = arm.elbow_joint = arm.wrist_joint = {JointState::Lost, 0, 0, why};
-      }
+    vision::BodyTrack t;
+    try {
+      t = tracker.track(frame);
+    } catch (const std::invalid_argument& e) {
+      throw TrackError(req.video.string() + ": frame " + name + ": " + e.what());
     }
+    f.arms = std::move(t.arms);
+    f.head_tilt_deg = t.head_tilt_deg;
+    const cv::Mat mask = t.silhouette;
     result.frames.push_back(std::move(f));
     if (req.overlays) {
       silhouettes.push_back(mask);
@@ -266,6 +225,8 @@ static TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptio
   }
   return result;
 }
+
+}  // namespace
 
 TrackResult track(const TrackRequest& req, const vision::TrackOptions& options) {
   options.check();

@@ -42,6 +42,10 @@ struct TrackResult {
   int lost_joints = 0;  // joint × frame entries reported lost
 };
 
+// The front view's shoulders, arm lengths, neck joint and head top of a scan package; throws
+// TrackError naming the scan and what it lacks.
+vision::TrackingModel trackingModel(const std::filesystem::path& scan_dir);
+
 // Throws TrackError naming the file and the problem (unreadable video, background of
 // another aspect ratio, a scan without the needed joints); a frame without a subject is
 // not an error: its joints are lost.
