@@ -39,7 +39,8 @@ bodybooth_test(appliance_pipeline_test
 
 bodybooth_test(appliance_booth_test SOURCES appliance/booth/session_test.cpp
                DEPS bodybooth_booth)
-bodybooth_test(appliance_daemon_test SOURCES appliance/daemon/config_test.cpp
+bodybooth_test(appliance_daemon_test
+               SOURCES appliance/daemon/config_test.cpp appliance/daemon/tracking_test.cpp
                DEPS bodybooth_daemon)
 target_compile_definitions(appliance_daemon_test PRIVATE
   BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
@@ -98,6 +99,7 @@ if(BODYBOOTH_BUILD_HOST)
 
   bodybooth_test(host_server_test
     SOURCES host/server/store_test.cpp host/server/link_test.cpp host/server/config_test.cpp
+            host/server/tracking_log_test.cpp
     DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
   target_compile_definitions(host_server_test PRIVATE
     BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"

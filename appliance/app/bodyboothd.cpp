@@ -21,6 +21,7 @@
 #include "appliance/daemon/config.hpp"
 #include "appliance/daemon/lines.hpp"
 #include "appliance/daemon/parameters.hpp"
+#include "appliance/daemon/tracking.hpp"
 #include "appliance/gpio/gpiod_lines.hpp"
 #include "appliance/uplink/uplink.hpp"
 #include "common/log/log.hpp"
@@ -49,7 +50,7 @@ class Requests {
  public:
   struct Pending {
     v1::Request request;
-    std::function<void(v1::Reply)> reply;
+    uplink::Responder respond;
   };
   void push(Pending p) {
     std::lock_guard lock(mutex_);
@@ -131,7 +132,8 @@ struct Booth {
           cameras = std::move(cams);
         } else {
           cameras = std::make_unique<booth::ReplayCameras>(
-              booth::ReplayCameras::captureDirectory(config.replay_dir));
+              booth::ReplayCameras::captureDirectory(config.replay_dir),
+              booth::ReplayCameras::videoFrames(config.replay_dir));
         }
       }
     } catch (const std::exception& e) {
@@ -215,6 +217,12 @@ class Daemon {
           sd_notify(0, "WATCHDOG=1");
         continue;
       }
+      if (pending_tracking_) {
+        runTracking(watchdog);
+        if (b_.config.camera_backend == "replay")
+          b_.build(b_.config, b_.yaml, handler());  // the replayed video starts again
+        continue;
+      }
       booth::SessionResult r;
       try {
         if (scan_requested) {
@@ -272,16 +280,16 @@ class Daemon {
 
  private:
   uplink::RequestHandler handler() {
-    return [this](const v1::Request& request, std::function<void(v1::Reply)> reply) {
+    return [this](const v1::Request& request, uplink::Responder respond) {
       if (request.has_status()) {
         v1::Reply r;
         r.set_request_id(request.request_id());
         r.set_ok(true);
         *r.mutable_status() = requests_.status();
-        reply(std::move(r));
+        respond.reply(std::move(r));
         return;
       }
-      requests_.push({request, std::move(reply)});  // the loop looks every 250 ms
+      requests_.push({request, std::move(respond)});  // the loop looks every 250 ms
     };
   }
 
@@ -330,12 +338,21 @@ class Daemon {
         pending_scans_.push_back(std::move(p));
         return true;
       }
+    } else if (q.has_start_tracking()) {
+      if (!b_.session) {
+        r.set_message("cannot track: " + b_.hardware_error);
+      } else if (pending_tracking_) {
+        r.set_message("cannot track: a tracking run is already waiting");
+      } else {
+        pending_tracking_ = std::move(p);
+        return false;
+      }
     } else {
       r.set_message("unknown request");
     }
     publish("idle");
     *r.mutable_status() = requests_.status();
-    p.reply(std::move(r));
+    p.respond.reply(std::move(r));
     return false;
   }
 
@@ -387,9 +404,50 @@ class Daemon {
                       (r.scan_dir.empty() ? "" : " " + r.scan_dir.filename().string()) +
                       (r.error.empty() ? "" : ": " + r.error));
       *rep.mutable_status() = requests_.status();
-      pending.reply(std::move(rep));
+      pending.respond.reply(std::move(rep));
     }
     pending_scans_.clear();
+  }
+
+  // A tracking run the host asked for: each frame's angles go back over the link as they
+  // are measured; the reply says how it ended.
+  void runTracking(bool watchdog) {
+    Requests::Pending p = std::move(*pending_tracking_);
+    pending_tracking_.reset();
+    const uint64_t id = p.request.request_id();
+    v1::Reply r;
+    r.set_request_id(id);
+    try {
+      const vision::TrackingModel model =
+          daemon::trackingModelOf(p.request.start_tracking().model());
+      const booth::TrackingLimits limits = daemon::trackingLimitsOf(p.request.start_tracking());
+      publish("tracking");
+      BB_LOG(booth, Info) << "tracking for the host (scan "
+                          << p.request.start_tracking().model().scan_id() << ")";
+      const booth::TrackingResult t = b_.session->track(
+          model, limits, [&](int index, int64_t ts, const vision::BodyTrack& track) {
+            v1::Frame f;
+            *f.mutable_tracked_frame() = daemon::trackedFrameOf(id, index, ts, track);
+            p.respond.send(std::move(f));
+            if (watchdog)
+              sd_notify(0, "WATCHDOG=1");
+          });
+      r.set_ok(t.error.empty() && t.frames > 0);
+      r.set_message(t.error.empty()
+                        ? "tracked " + std::to_string(t.frames) + " frames (" +
+                              std::to_string(t.lost_joints) + " joints lost); ended: " + t.ended
+                        : t.error);
+      BB_LOG(booth, Info) << "tracking: " << r.message();
+    } catch (const std::invalid_argument& e) {
+      r.set_message(e.what());
+    } catch (const std::exception& e) {  // a device went away under the session
+      b_.session.reset();
+      b_.hardware_error = e.what();
+      r.set_message(std::string("tracking: ") + e.what());
+    }
+    publish("idle");
+    *r.mutable_status() = requests_.status();
+    p.respond.reply(std::move(r));
   }
 
   void hardwareFault(booth::Millis idle) {
@@ -453,7 +511,8 @@ class Daemon {
   std::filesystem::path config_path_;
   Booth b_;
   Requests requests_;
-  std::vector<Requests::Pending> pending_scans_;  // replied when the scan ends
+  std::vector<Requests::Pending> pending_scans_;       // replied when the scan ends
+  std::optional<Requests::Pending> pending_tracking_;  // run by the loop, replied at its end
   Clock::time_point last_refresh_{};
   Clock::time_point last_retry_ = Clock::now();
   std::string reported_fault_;

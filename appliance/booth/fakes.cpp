@@ -1,5 +1,6 @@
 #include "appliance/booth/fakes.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -23,6 +24,17 @@ std::deque<ReplayCameras::Shot> ReplayCameras::captureDirectory(const fs::path& 
   return script;
 }
 
+std::deque<fs::path> ReplayCameras::videoFrames(const fs::path& dir) {
+  std::deque<fs::path> frames;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir / "tracking" / "frames", ec)) {
+    if (e.is_regular_file())
+      frames.push_back(e.path());
+  }
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
 void ReplayCameras::arm(bool front, bool side) {
   want_front_ = front;
   want_side_ = side;
@@ -30,12 +42,22 @@ void ReplayCameras::arm(bool front, bool side) {
 
 Cameras::Pair ReplayCameras::collect(Millis) {
   Pair out;
-  if (script_.empty()) {
-    out.error = "replay: no more frames in the script";
-    return out;
+  Shot shot;
+  if (video_mode_) {
+    if (video_.empty()) {
+      out.error = "replay: the video ended";
+      return out;
+    }
+    shot.front = video_.front();
+    video_.pop_front();
+  } else {
+    if (script_.empty()) {
+      out.error = "replay: no more frames in the script";
+      return out;
+    }
+    shot = script_.front();
+    script_.pop_front();
   }
-  const Shot shot = script_.front();
-  script_.pop_front();
   clock_ns_ += 40'000'000;
   auto load = [&](const fs::path& p, const char* cam, int64_t ts) -> std::optional<Frame> {
     if (p.empty()) {

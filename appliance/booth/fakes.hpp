@@ -20,22 +20,28 @@ class ReplayCameras : public Cameras {
     std::filesystem::path front, side;
     double skew_ms = 0.2;
   };
-  explicit ReplayCameras(std::deque<Shot> script) : script_(std::move(script)) {}
+  // `video`: the front camera's frames in video mode, in order; then no more frames.
+  explicit ReplayCameras(std::deque<Shot> script, std::deque<std::filesystem::path> video = {})
+      : script_(std::move(script)), video_(std::move(video)) {}
   // The booth's order from a capture directory: plates, T-pose, joint view, arms-side view;
   // throws std::runtime_error naming the first image that is not there.
   static std::deque<Shot> captureDirectory(const std::filesystem::path& dir);
+  // A capture directory's tracking frames (tracking/frames/, sorted by name; none if absent).
+  static std::deque<std::filesystem::path> videoFrames(const std::filesystem::path& dir);
 
   void lockControls() override { locked_ = true; }
   void unlockControls() override { locked_ = false; }
   void arm(bool front, bool side) override;
   Pair collect(Millis timeout) override;
+  void setVideoMode(bool on) override { video_mode_ = on; }
 
   bool locked() const { return locked_; }
   size_t remaining() const { return script_.size(); }
 
  private:
   std::deque<Shot> script_;
-  bool want_front_ = false, want_side_ = false, locked_ = false;
+  std::deque<std::filesystem::path> video_;
+  bool want_front_ = false, want_side_ = false, locked_ = false, video_mode_ = false;
   int64_t clock_ns_ = 1'000'000'000;
 };
 

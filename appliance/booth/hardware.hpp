@@ -34,6 +34,9 @@ class Cameras {
     std::string error;  // why a wanted frame is missing, e.g. "front camera: timeout"
   };
   virtual Pair collect(Millis timeout) = 0;
+  // Video for joint tracking: front-camera frames one after another until switched back (a
+  // camera may stream otherwise meanwhile; the default changes nothing).
+  virtual void setVideoMode(bool /*on*/) {}
 };
 
 enum class LedPattern { Off, Ready, Busy, Prompt, Error };

@@ -1,6 +1,7 @@
 #include "appliance/booth/session.hpp"
 
 #include <cmath>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -69,6 +70,68 @@ bool ScanSession::refreshPlates(std::string& error) {
   plate_front_ = pair.front->image;
   plate_side_ = pair.side->image;
   return true;
+}
+
+TrackingResult ScanSession::track(const vision::TrackingModel& model, TrackingLimits limits,
+                                  const TrackedFrameSink& sink) {
+  TrackingResult out;
+  if (limits.max_frames < 0 || limits.duration.count() < 0 ||
+      (limits.max_frames == 0 && limits.duration.count() == 0)) {
+    out.error = "tracking needs a frame limit or a duration";
+    return out;
+  }
+  if (!hasPlates() && !refreshPlates(out.error))
+    return out;
+  std::optional<vision::BodyTracker> tracker;
+  try {
+    tracker.emplace(plate_front_, model, vision::TrackOptions{}, config_.pipeline.segmentation,
+                    config_.pipeline.silhouette);
+  } catch (const std::invalid_argument& e) {
+    out.error = std::string("tracking: ") + e.what();
+    return out;
+  }
+  lines_.setLeds(LedPattern::Busy);
+  cameras_.setVideoMode(true);
+  const auto start = std::chrono::steady_clock::now();
+  while (true) {
+    if (limits.max_frames > 0 && out.frames >= limits.max_frames) {
+      out.ended = std::to_string(out.frames) + " frames";
+      break;
+    }
+    if (limits.duration.count() > 0 &&
+        std::chrono::steady_clock::now() - start >= limits.duration) {
+      out.ended = std::to_string(limits.duration.count()) + " ms";
+      break;
+    }
+    if (const auto ev = lines_.waitButton(Millis(0)); ev && ev->pressed) {
+      out.ended = "the button was pressed";
+      break;
+    }
+    cameras_.arm(true, false);
+    lines_.pulseTriggers(config_.trigger_pulse);
+    const Cameras::Pair pair = cameras_.collect(config_.capture_timeout);
+    if (!pair.front) {
+      out.ended = "no frame: " + (pair.error.empty() ? "the front camera gave none" : pair.error);
+      break;
+    }
+    vision::BodyTrack t;
+    try {
+      t = tracker->track(pair.front->image);
+    } catch (const std::invalid_argument& e) {
+      out.error = "tracking: frame " + std::to_string(out.frames) + ": " + e.what();
+      break;
+    }
+    for (const vision::ArmTrack& arm : t.arms) {
+      for (const vision::TrackedJoint* j :
+           {&arm.shoulder_joint, &arm.elbow_joint, &arm.wrist_joint})
+        out.lost_joints += j->state == vision::JointState::Lost ? 1 : 0;
+    }
+    sink(out.frames, pair.front->sensor_timestamp_ns, t);
+    ++out.frames;
+  }
+  cameras_.setVideoMode(false);
+  lines_.setLeds(idle_leds_);
+  return out;
 }
 
 ScanSession::Wait ScanSession::waitCancellable(Millis duration, SessionResult& result) {

@@ -6,12 +6,14 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "appliance/booth/hardware.hpp"
 #include "appliance/pipeline/process_capture.hpp"
+#include "appliance/vision/tracking.hpp"
 
 namespace bodybooth::booth {
 
@@ -36,6 +38,20 @@ struct SessionResult {
   std::vector<std::string> log;    // what happened, in order
 };
 
+// A tracking run's limits (at least one) and how it went.
+struct TrackingLimits {
+  int max_frames = 0;  // 0 = none
+  Millis duration{0};  // 0 = none
+};
+struct TrackingResult {
+  int frames = 0;       // tracked frames handed on
+  int lost_joints = 0;  // joint × frame entries lost
+  std::string ended;    // why it stopped: the limit, a press, the camera's frames ended
+  std::string error;    // set when it could not run or a frame could not be tracked
+};
+// Called with each frame's index, its sensor timestamp and its tracking, as it is measured.
+using TrackedFrameSink = std::function<void(int, int64_t, const vision::BodyTrack&)>;
+
 class ScanSession {
  public:
   ScanSession(Cameras& cameras, Lines& lines, Prompter& prompter, SessionConfig config);
@@ -51,6 +67,11 @@ class ScanSession {
   // The whole scan at once, as after a press (a scan the host asked for); `result` carries
   // the log so far.
   SessionResult runScan(SessionResult result = {});
+  // Joint tracking (§7.2) on the front camera in video mode: each frame tracked against the
+  // front plate with a scan's model and handed to `sink` at once. Ends at a limit, at a
+  // press of the button or when the camera gives no more frames; busy LED meanwhile.
+  TrackingResult track(const vision::TrackingModel& model, TrackingLimits limits,
+                       const TrackedFrameSink& sink);
 
  private:
   enum class Wait { Elapsed, Cancelled };

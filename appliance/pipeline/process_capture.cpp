@@ -1,8 +1,10 @@
 #include "appliance/pipeline/process_capture.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 #include <system_error>
 
 #include "appliance/vision/overlay.hpp"
@@ -233,6 +235,42 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   BB_LOG(Pipeline, Debug) << "scan " << manifest.scan_id << ": " << manifest.errors.size()
                           << " errors";
   return manifest;
+}
+
+vision::TrackingModel trackingModelOf(const scan::Manifest& m) {
+  const auto fv = m.views.find(scan::ViewId::Front);
+  if (fv == m.views.end() || fv->second.size.width <= 0)
+    throw std::invalid_argument("the scan has no front view");
+  const scan::View& front = fv->second;
+  auto need = [&](const std::string& name) {
+    const auto it = front.joints.find(name);
+    if (it == front.joints.end() || !it->second.allFinite())
+      throw std::invalid_argument("the front view has no joint \"" + name + "\"");
+    return it->second;
+  };
+  auto length = [&](const std::string& name) {
+    const auto it = m.body.find(name);
+    if (it == m.body.end() || !std::isfinite(it->second) || it->second <= 0)
+      throw std::invalid_argument("the scan has no body parameter \"" + name + "\"");
+    return it->second;
+  };
+  vision::TrackingModel model;
+  for (int a = 0; a < 2; ++a) {
+    const std::string p = a == 0 ? "l_" : "r_";
+    model.arms[static_cast<size_t>(a)] = {need(p + "shoulder"), length(p + "upper_arm_px"),
+                                          length(p + "lower_arm_px"), length(p + "hand_px"),
+                                          a == 0 ? 1 : -1};
+  }
+  // Left/right: the subject's left arm appears on the image side its shoulder is on.
+  if (model.arms[0].shoulder.x() < model.arms[1].shoulder.x()) {
+    model.arms[0].outward = -1;
+    model.arms[1].outward = 1;
+  }
+  model.neck = need("skullbase");
+  model.head_top = need("head_top");
+  model.width = front.size.width;
+  model.height = front.size.height;
+  return model;
 }
 
 }  // namespace bodybooth::pipeline

@@ -13,6 +13,7 @@
 #include "appliance/vision/joints.hpp"
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
+#include "appliance/vision/tracking.hpp"
 #include "common/scan/manifest.hpp"
 
 namespace bodybooth::pipeline {
@@ -45,5 +46,10 @@ scan::Manifest processCapture(const CaptureImages& capture, const std::filesyste
 
 // The file of a view inside a capture directory, e.g. images/tpose_front.jpg.
 std::filesystem::path captureImagePath(const std::filesystem::path& capture_dir, scan::ViewId view);
+
+// What joint tracking needs of a processed scan (its front view's shoulders, neck joint and
+// head top, and the body parameters L_up, L_low and the hand length): throws
+// std::invalid_argument naming what the manifest lacks.
+vision::TrackingModel trackingModelOf(const scan::Manifest& manifest);
 
 }  // namespace bodybooth::pipeline

@@ -183,15 +183,18 @@ void Uplink::Impl::onFrame(v1::Frame& frame) {
         return;
       }
       std::weak_ptr<link::Connection> weak = conn;
-      handler(frame.request(), [this, weak](v1::Reply r) {
-        asio::post(io, [weak, r = std::move(r)] {
-          if (auto c = weak.lock()) {
-            v1::Frame reply;
-            *reply.mutable_reply() = r;
-            c->send(reply);
-          }
+      auto send = [this, weak](v1::Frame f) {
+        asio::post(io, [weak, f = std::move(f)] {
+          if (auto c = weak.lock())
+            c->send(f);
         });
-      });
+      };
+      handler(frame.request(), {[send](v1::Reply r) {
+                                  v1::Frame reply;
+                                  *reply.mutable_reply() = std::move(r);
+                                  send(std::move(reply));
+                                },
+                                send});
       return;
     }
     case v1::Frame::kError:

@@ -39,9 +39,14 @@ struct UplinkConfig {
   bool operator==(const UplinkConfig&) const = default;
 };
 
-// Answers one request from the host; `reply` may be called later and from any thread.
-using RequestHandler =
-    std::function<void(const wire::v1::Request&, std::function<void(wire::v1::Reply)> reply)>;
+// How a request from the host is answered: `reply` ends it; `send` sends a frame on the way
+// (a tracking run's TrackedFrame, as each is measured). Both may be called later and from any
+// thread; what a lost link cannot carry is dropped.
+struct Responder {
+  std::function<void(wire::v1::Reply)> reply;
+  std::function<void(wire::v1::Frame)> send;
+};
+using RequestHandler = std::function<void(const wire::v1::Request&, Responder)>;
 
 struct UplinkStats {
   bool connected = false;

@@ -89,6 +89,8 @@ std::string_view kindOf(const v1::Frame& frame) {
       return "control request";
     case v1::Frame::kControlReply:
       return "control reply";
+    case v1::Frame::kTrackedFrame:
+      return "tracked frame";
     case v1::Frame::BODY_NOT_SET:
       break;
   }

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -106,9 +107,44 @@ int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_pa
   return failed;
 }
 
+// A tracking run's request: the person's tracking model from a scan directory and the limits.
+struct TrackingArgs {
+  fs::path scan_dir;
+  unsigned frames = 0;
+  double seconds = 0;
+};
+
+void fillTracking(wire::v1::StartTracking& t, const TrackingArgs& a) {
+  if (a.scan_dir.empty())
+    throw std::runtime_error("booth track: give --scan SCANDIR (the person's scan)");
+  if (a.frames == 0 && a.seconds <= 0)
+    throw std::runtime_error("booth track: give --frames N or --seconds S");
+  const vision::TrackingModel m = motion::trackingModel(a.scan_dir);
+  wire::v1::TrackingModel* w = t.mutable_model();
+  w->set_scan_id(scan::readManifest(a.scan_dir).scan_id);
+  w->set_width(static_cast<uint32_t>(m.width));
+  w->set_height(static_cast<uint32_t>(m.height));
+  for (size_t i = 0; i < 2; ++i) {
+    const vision::ArmModel& arm = m.arms[i];
+    wire::v1::TrackedArm* out = i == 0 ? w->mutable_left() : w->mutable_right();
+    out->set_shoulder_x(arm.shoulder.x());
+    out->set_shoulder_y(arm.shoulder.y());
+    out->set_upper_px(arm.upper_px);
+    out->set_lower_px(arm.lower_px);
+    out->set_hand_px(arm.hand_px);
+    out->set_outward(arm.outward);
+  }
+  w->set_neck_x(m.neck.x());
+  w->set_neck_y(m.neck.y());
+  w->set_head_top_x(m.head_top.x());
+  w->set_head_top_y(m.head_top.y());
+  t.set_max_frames(a.frames);
+  t.set_duration_ms(static_cast<uint32_t>(std::lround(a.seconds * 1000)));
+}
+
 int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
                    const std::string& booth_id, const std::string& action,
-                   const std::vector<std::string>& args) {
+                   const std::vector<std::string>& args, const TrackingArgs& tracking) {
   wire::v1::ControlRequest req;
   if (list_booths) {
     req.mutable_list_booths();
@@ -128,11 +164,17 @@ int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
       b->mutable_request()->mutable_status();
     } else if (action == "refresh") {
       b->mutable_request()->mutable_refresh_background();
+    } else if (action == "track") {
+      fillTracking(*b->mutable_request()->mutable_start_tracking(), tracking);
     } else {
       b->mutable_request()->mutable_start_scan();
     }
   }
-  const wire::v1::ControlReply r = server::control(socket, req, std::chrono::seconds(200));
+  // A tracking run lasts its limit (at least a frame a second assumed), then answers.
+  const auto timeout =
+      std::chrono::seconds(200) + std::chrono::seconds(static_cast<long>(
+                                      tracking.seconds > 0 ? tracking.seconds : tracking.frames));
+  const wire::v1::ControlReply r = server::control(socket, req, timeout);
   if (!r.ok()) {
     std::cerr << "bodybooth-host: " << r.message() << "\n";
     return 1;
@@ -228,6 +270,10 @@ int main(int argc, char** argv) {
   track->add_option("--video", track_req.video, "a video file or a directory of frames")
       ->required();
   track->add_option("--out", track_req.out_dir, "output directory")->required();
+  bool raw_angles = false;
+  track->add_flag("--no-smoothing", raw_angles,
+                  "each frame's own angles, without the [1 2 1] smoothing over its neighbours "
+                  "(as a booth's tracking mode streams them)");
 
   motion::AnimateRequest anim;
   CLI::App* animate = app.add_subcommand(
@@ -256,15 +302,21 @@ int main(int argc, char** argv) {
       app.add_subcommand("scans", "list the scans in the host server's store, with their status");
   std::string booth_id, action;
   std::vector<std::string> action_args;
+  TrackingArgs tracking;
   CLI::App* booth = app.add_subcommand(
       "booth",
       "ask a connected booth: status | refresh (background plates) | scan | set KEY VALUE "
-      "(a bodyboothd.yaml key, e.g. segmentation.chroma_threshold 9.5)");
+      "(a bodyboothd.yaml key, e.g. segmentation.chroma_threshold 9.5) | track --scan SCANDIR "
+      "--frames N|--seconds S (joint angles streamed to the host's store as they are measured)");
   booth->add_option("id", booth_id, "the booth's appliance_id")->required();
-  booth->add_option("action", action, "status, refresh, scan or set")
+  booth->add_option("action", action, "status, refresh, scan, set or track")
       ->required()
-      ->check(CLI::IsMember({"status", "refresh", "scan", "set"}));
+      ->check(CLI::IsMember({"status", "refresh", "scan", "set", "track"}));
   booth->add_option("args", action_args, "KEY VALUE for set");
+  booth->add_option("--scan", tracking.scan_dir, "track: the person's scan directory");
+  booth->add_option("--frames", tracking.frames, "track: stop after this many frames");
+  booth->add_option("--seconds", tracking.seconds, "track: stop after this long")
+      ->check(CLI::NonNegativeNumber);
   for (CLI::App* c : {booths, scans_cmd, booth})
     c->add_option("--control", control_socket, "the server's control socket")
         ->capture_default_str();
@@ -275,7 +327,7 @@ int main(int argc, char** argv) {
       return serveBooths(serve_config);
     if (*booths || *scans_cmd || *booth)
       return controlCommand(control_socket, booths->parsed(), scans_cmd->parsed(), booth_id, action,
-                            action_args);
+                            action_args, tracking);
     if (*calibrate) {
       const calib::Cube cube = calib::loadCube(cube_path);
       std::vector<calib::CameraCalibration> cameras;
@@ -287,6 +339,7 @@ int main(int argc, char** argv) {
       std::printf("cameras written to %s\n", fs::absolute(out).string().c_str());
     }
     if (*track) {
+      track_req.smooth = !raw_angles;
       const motion::TrackResult r = motion::track(track_req);
       std::printf("%zu frames tracked, %d of %zu joint readings lost; written to %s\n",
                   r.frames.size(), r.lost_joints, 6 * r.frames.size(),

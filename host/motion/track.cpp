@@ -10,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "appliance/pipeline/process_capture.hpp"
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "common/scan/scan_dir.hpp"
@@ -93,45 +94,13 @@ cv::Mat overlay(const cv::Mat& frame, const cv::Mat& silhouette, const FrameAngl
 }  // namespace
 
 vision::TrackingModel trackingModel(const fs::path& scan_dir) {
-  scan::Manifest m;
   try {
-    m = scan::readManifest(scan_dir);
-  } catch (const std::exception& e) {
+    return pipeline::trackingModelOf(scan::readManifest(scan_dir));
+  } catch (const scan::ScanFormatError& e) {
     throw TrackError(std::string("scan: ") + e.what());
+  } catch (const std::exception& e) {
+    throw TrackError(scan_dir.string() + ": " + e.what());
   }
-  const auto fv = m.views.find(scan::ViewId::Front);
-  if (fv == m.views.end() || fv->second.size.width <= 0)
-    throw TrackError(scan_dir.string() + ": the scan has no front view");
-  const scan::View& front = fv->second;
-  auto need = [&](const std::string& name) {
-    const auto it = front.joints.find(name);
-    if (it == front.joints.end() || !it->second.allFinite())
-      throw TrackError(scan_dir.string() + ": the front view has no joint \"" + name + "\"");
-    return it->second;
-  };
-  auto length = [&](const std::string& name) {
-    const auto it = m.body.find(name);
-    if (it == m.body.end() || !std::isfinite(it->second) || it->second <= 0)
-      throw TrackError(scan_dir.string() + ": the scan has no body parameter \"" + name + "\"");
-    return it->second;
-  };
-  vision::TrackingModel model;
-  for (int a = 0; a < 2; ++a) {
-    const std::string p = a == 0 ? "l_" : "r_";
-    model.arms[static_cast<size_t>(a)] = {need(p + "shoulder"), length(p + "upper_arm_px"),
-                                          length(p + "lower_arm_px"), length(p + "hand_px"),
-                                          a == 0 ? 1 : -1};
-  }
-  // Left/right: the subject's left arm appears on the image side its shoulder is on.
-  if (model.arms[0].shoulder.x() < model.arms[1].shoulder.x()) {
-    model.arms[0].outward = -1;
-    model.arms[1].outward = 1;
-  }
-  model.neck = need("skullbase");
-  model.head_top = need("head_top");
-  model.width = front.size.width;
-  model.height = front.size.height;
-  return model;
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <chrono>
+#include <ctime>
 #include <fstream>
 
 #include "common/link/framed.hpp"
@@ -17,6 +18,11 @@ namespace bodybooth::server {
 namespace fs = std::filesystem;
 using asio::use_awaitable;
 namespace v1 = wire::v1;
+
+namespace {
+// A tracking run whose booth sends no frame (nor its end) for this long is given up.
+constexpr std::chrono::seconds kTrackingSilence{30};
+}  // namespace
 
 struct Server::Booth {
   std::string id;
@@ -183,6 +189,20 @@ void Server::onFrame(const std::shared_ptr<Booth>& booth, v1::Frame& frame) {
       asio::co_spawn(io_, store(booth, std::move(*frame.mutable_package())), asio::detached);
       return;
     }
+    case v1::Frame::kTrackedFrame: {
+      const auto it = pending_.find(frame.tracked_frame().request_id());
+      if (it == pending_.end() || it->second->booth_id != booth->id || !it->second->tracking)
+        return;  // a run that was given up: its late frames are dropped
+      PendingReply& p = *it->second;
+      try {
+        p.tracking->add(frame.tracked_frame());
+      } catch (const std::exception& e) {
+        BB_LOG(server, Warning) << "booth " << booth->id << ": " << e.what();
+      }
+      p.extended = true;
+      p.answered->expires_after(kTrackingSilence);
+      return;
+    }
     case v1::Frame::kReply:
       if (auto it = pending_.find(frame.reply().request_id()); it != pending_.end()) {
         it->second->reply = frame.reply();
@@ -288,23 +308,55 @@ asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request)
   v1::Frame frame;
   *frame.mutable_request() = request.request();
   frame.mutable_request()->set_request_id(id);
-  // A scan takes its countdowns and captures; anything else is quick.
-  const auto limit =
-      request.request().has_start_scan() ? std::chrono::seconds(180) : std::chrono::seconds(20);
+  // A scan takes its countdowns and captures; a tracking run as long as its frames keep
+  // coming; anything else is quick.
+  const auto limit = request.request().has_start_scan()       ? std::chrono::seconds(180)
+                     : request.request().has_start_tracking() ? kTrackingSilence
+                                                              : std::chrono::seconds(20);
   asio::steady_timer answered(io_, limit);
-  PendingReply pending{request.booth_id(), &answered, std::nullopt};
+  PendingReply pending{request.booth_id(), &answered, std::nullopt, nullptr};
+  if (request.request().has_start_tracking()) {
+    const auto now = std::chrono::system_clock::now();
+    const std::time_t t = std::chrono::system_clock::to_time_t(now);
+    std::tm utc{};
+    gmtime_r(&t, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
+    const fs::path dir = store_.root() / "tracks" / request.booth_id() /
+                         (std::string(stamp) + "-" + std::to_string(id));
+    try {
+      pending.tracking = std::make_unique<TrackingLog>(dir);
+    } catch (const std::exception& e) {
+      reply.set_message(std::string("cannot keep the angles: ") + e.what());
+      co_return reply;
+    }
+  }
   pending_[id] = &pending;
   it->second->conn->send(frame);
   boost::system::error_code ignored;
-  co_await answered.async_wait(asio::redirect_error(use_awaitable, ignored));
+  do {
+    pending.extended = false;
+    co_await answered.async_wait(asio::redirect_error(use_awaitable, ignored));
+  } while (!pending.reply && pending.extended);
   pending_.erase(id);
+  std::string kept;
+  if (pending.tracking) {
+    try {
+      pending.tracking->close();
+      kept = "; " + std::to_string(pending.tracking->frames()) + " frames of angles in " +
+             pending.tracking->dir().string();
+    } catch (const std::exception& e) {
+      kept = std::string("; the angles could not be kept: ") + e.what();
+    }
+  }
   if (!pending.reply) {
     reply.set_message("booth " + request.booth_id() + " did not answer" +
-                      (booths_.contains(request.booth_id()) ? " in time" : ": it disconnected"));
+                      (booths_.contains(request.booth_id()) ? " in time" : ": it disconnected") +
+                      kept);
     co_return reply;
   }
   reply.set_ok(pending.reply->ok());
-  reply.set_message(pending.reply->message());
+  reply.set_message(pending.reply->message() + kept);
   *reply.mutable_reply() = *pending.reply;
   co_return reply;
 }

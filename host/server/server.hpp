@@ -20,6 +20,7 @@
 #include "common/link/connection.hpp"
 #include "host/server/config.hpp"
 #include "host/server/store.hpp"
+#include "host/server/tracking_log.hpp"
 
 namespace bodybooth::server {
 
@@ -52,6 +53,8 @@ class Server {
     std::string booth_id;
     asio::steady_timer* answered;  // cancelled when the reply (or the booth's end) comes
     std::optional<wire::v1::Reply> reply;
+    std::unique_ptr<TrackingLog> tracking;  // a tracking run's angles, as they arrive
+    bool extended = false;                  // a tracked frame moved the deadline
   };
 
   ServerConfig config_;

@@ -4,7 +4,9 @@
 # `bodybooth-host serve` started; bodyboothd on the replay camera (the sample) with a
 # scripted button press scans, spools and uploads; the host stores the scan and reconstructs
 # it. Then, over the host's control socket, a running booth is listed, asked for its status,
-# given a parameter (a bad one is refused with the reason), and asked for a scan. Ends with
+# asked to track the scanned person's joints (streamed to the host's store, checked against
+# the host's own tracking of the same frames), given a parameter (a bad one and one the
+# cameras refuse are refused with the reason), and asked for a scan. Ends with
 # the models, measurements and previews in the host's scan store, and prints where.
 # Every wait is bounded.
 #
@@ -88,6 +90,19 @@ wait_for 20 sh -c "'$host' booths --control '$work/host.sock' | grep -qx booth-1
   fail "booth-1 is not listed as connected"
 "$host" booth booth-1 status --control "$work/host.sock" > "$work/status.txt" || fail "status"
 grep -q "booth booth-1: idle" "$work/status.txt" || fail "status: $(cat "$work/status.txt")"
+say "tracking mode: the booth streams joint angles to the host as it measures them"
+stored=$(ls -d "$work"/store/scans/*/ | head -1)
+"$host" booth booth-1 track --scan "$stored" --frames 30 --control "$work/host.sock" \
+  > "$work/track.txt" || fail "track: $(cat "$work/track.txt")"
+grep -q "tracked 30 frames" "$work/track.txt" || fail "track: $(cat "$work/track.txt")"
+streamed=$(ls -d "$work"/store/tracks/booth-1/*/ | head -1)
+[ "$(wc -l < "${streamed}angles.csv")" -eq 181 ] || fail "streamed angles: $(wc -l < "${streamed}angles.csv") lines"
+# The same frames tracked on the host from the files give the same angles.
+"$host" track --scan "$stored" --background "$sample/images/background_front.jpg" \
+  --video "$sample/tracking/frames" --out "$work/host-track" --no-smoothing > /dev/null ||
+  fail "host track"
+cmp <(cut -d, -f2- "${streamed}angles.csv") <(head -181 "$work/host-track/angles.csv" | cut -d, -f2-) ||
+  fail "the streamed angles differ from the host's own tracking of the same frames"
 "$host" booth booth-1 set segmentation.chroma_threshold 9.5 --control "$work/host.sock" \
   > /dev/null || fail "set a parameter"
 if "$host" booth booth-1 set segmentation.chroma_threshold banana --control "$work/host.sock" \

@@ -221,6 +221,107 @@ TEST(DebouncerTest, BouncesCollapseIntoOneEdge) {
   EXPECT_EQ(release->at, 520ms);
 }
 
+// Tracking mode: a scan first (its manifest gives the tracking model), then the sample's
+// tracking frames in video mode, each handed on as it is measured.
+class TrackingSessionTest : public SessionTest {
+ protected:
+  void SetUp() override {
+    SessionTest::SetUp();
+    ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+    ScriptedLines lines(onePress());
+    RecordingPrompter prompter;
+    const SessionResult r = ScanSession(cams, lines, prompter, config_).runOnce(10s);
+    ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
+    model_ = pipeline::trackingModelOf(scan::readManifest(r.scan_dir));
+  }
+  vision::TrackingModel model_;
+};
+
+TEST_F(TrackingSessionTest, EachFrameIsHandedOnAsItIsMeasured) {
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample), ReplayCameras::videoFrames(kSample));
+  ScriptedLines lines({});
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  std::vector<int> indices;
+  int64_t last_ts = 0;
+  int tracked_shoulders = 0;
+  const TrackingResult r =
+      session.track(model_, {12, 0ms}, [&](int i, int64_t ts, const vision::BodyTrack& t) {
+        indices.push_back(i);
+        EXPECT_GT(ts, last_ts);
+        last_ts = ts;
+        EXPECT_EQ(t.silhouette.cols, 640);  // the half-size frames; plate and model scaled
+        for (const vision::ArmTrack& arm : t.arms)
+          tracked_shoulders += arm.shoulder_joint.state == vision::JointState::Tracked ? 1 : 0;
+        EXPECT_EQ(lines.leds.back(), LedPattern::Busy);
+      });
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.frames, 12);
+  EXPECT_EQ(r.ended, "12 frames");
+  EXPECT_EQ(indices.size(), 12u);
+  EXPECT_EQ(indices.back(), 11);
+  EXPECT_EQ(tracked_shoulders, 24);  // the arms are out in every frame of the sequence
+  EXPECT_EQ(lines.pulses, 1 + 12);   // the plates, then one trigger per frame
+  EXPECT_EQ(lines.leds.back(), LedPattern::Ready);
+}
+
+TEST_F(TrackingSessionTest, APressTheEndOfTheVideoOrNoLimitEndsIt) {
+  const auto frames = ReplayCameras::videoFrames(kSample);
+  ASSERT_GE(frames.size(), 10u);
+  {
+    std::deque<ButtonEvent> edges;
+    ScriptedLines::press(edges, 1000ms, 200ms);
+    ReplayCameras cams(ReplayCameras::captureDirectory(kSample), frames);
+    ScriptedLines lines(edges);
+    RecordingPrompter prompter;
+    ScanSession session(cams, lines, prompter, config_);
+    const TrackingResult r = session.track(model_, {0, 3600s}, [&](int i, int64_t, const auto&) {
+      if (i == 4)
+        lines.now = 1000ms;  // the subject presses the button during frame 4
+    });
+    EXPECT_EQ(r.frames, 5);
+    EXPECT_EQ(r.ended, "the button was pressed");
+  }
+  {
+    ReplayCameras cams(ReplayCameras::captureDirectory(kSample),
+                       std::deque<fs::path>(frames.begin(), frames.begin() + 3));
+    ScriptedLines lines({});
+    RecordingPrompter prompter;
+    ScanSession session(cams, lines, prompter, config_);
+    const TrackingResult r = session.track(model_, {100, 0ms}, [](int, int64_t, const auto&) {});
+    EXPECT_EQ(r.frames, 3);
+    EXPECT_EQ(r.ended, "no frame: replay: the video ended");
+    EXPECT_TRUE(r.error.empty());
+  }
+  {
+    ReplayCameras cams(ReplayCameras::captureDirectory(kSample), frames);
+    ScriptedLines lines({});
+    RecordingPrompter prompter;
+    ScanSession session(cams, lines, prompter, config_);
+    const TrackingResult r = session.track(model_, {}, [](int, int64_t, const auto&) {});
+    EXPECT_EQ(r.error, "tracking needs a frame limit or a duration");
+    EXPECT_EQ(lines.pulses, 0);
+  }
+}
+
+// A model of another camera shape is refused before any frame is handed on.
+TEST_F(TrackingSessionTest, AModelOfAnotherCameraShapeIsAnError) {
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample), ReplayCameras::videoFrames(kSample));
+  ScriptedLines lines({});
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  vision::TrackingModel square = model_;
+  square.height = square.width;
+  int handed = 0;
+  const TrackingResult r =
+      session.track(square, {5, 0ms}, [&](int, int64_t, const auto&) { ++handed; });
+  EXPECT_EQ(handed, 0);
+  EXPECT_NE(r.error.find("tracking: frame 0: frames are 640×480, not the shape of the scan's"),
+            std::string::npos)
+      << r.error;
+  EXPECT_EQ(lines.leds.back(), LedPattern::Ready);
+}
+
 TEST(SpoolTest, InterruptedScansAreSetAsideNeverUploaded) {
   const fs::path spool =
       fs::temp_directory_path() / ("bodybooth-interrupted-" + std::to_string(::getpid()));

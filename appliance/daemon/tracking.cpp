@@ -1,0 +1,84 @@
+#include "appliance/daemon/tracking.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace bodybooth::daemon {
+namespace v1 = wire::v1;
+
+namespace {
+
+void need(bool ok, const std::string& field, const std::string& what) {
+  if (!ok)
+    throw std::invalid_argument("tracking model: " + field + " " + what);
+}
+
+vision::ArmModel armOf(const v1::TrackedArm& a, const std::string& name,
+                       const v1::TrackingModel& m) {
+  need(std::isfinite(a.shoulder_x()) && std::isfinite(a.shoulder_y()) && a.shoulder_x() >= 0 &&
+           a.shoulder_y() >= 0 && a.shoulder_x() < m.width() && a.shoulder_y() < m.height(),
+       name + ".shoulder", "must be inside the image");
+  for (const auto& [field, v] :
+       {std::pair{"upper_px", a.upper_px()}, {"lower_px", a.lower_px()}, {"hand_px", a.hand_px()}})
+    need(std::isfinite(v) && v > 0 && v < m.width(), name + "." + field,
+         "must be a length in pixels");
+  need(a.outward() == 1 || a.outward() == -1, name + ".outward", "must be 1 or -1");
+  return {{a.shoulder_x(), a.shoulder_y()}, a.upper_px(), a.lower_px(), a.hand_px(), a.outward()};
+}
+
+}  // namespace
+
+vision::TrackingModel trackingModelOf(const v1::TrackingModel& m) {
+  need(m.width() > 0 && m.height() > 0 && m.width() <= 16384 && m.height() <= 16384, "width/height",
+       "must be an image size");
+  need(m.has_left() && m.has_right(), "left/right", "are both required");
+  vision::TrackingModel out;
+  out.arms = {armOf(m.left(), "left", m), armOf(m.right(), "right", m)};
+  need(out.arms[0].outward != out.arms[1].outward, "outward", "must differ between the arms");
+  need(std::isfinite(m.neck_x()) && std::isfinite(m.neck_y()) && std::isfinite(m.head_top_x()) &&
+           std::isfinite(m.head_top_y()) && m.head_top_y() < m.neck_y(),
+       "head_top", "must be above the neck");
+  out.neck = {m.neck_x(), m.neck_y()};
+  out.head_top = {m.head_top_x(), m.head_top_y()};
+  out.width = static_cast<int>(m.width());
+  out.height = static_cast<int>(m.height());
+  return out;
+}
+
+booth::TrackingLimits trackingLimitsOf(const v1::StartTracking& start) {
+  need(start.max_frames() > 0 || start.duration_ms() > 0, "limits",
+       "are missing: give max_frames or duration_ms");
+  need(start.max_frames() <= 1'000'000 && start.duration_ms() <= 24u * 3600 * 1000, "limits",
+       "are out of range (at most 1000000 frames and 24 h)");
+  return {static_cast<int>(start.max_frames()), booth::Millis(start.duration_ms())};
+}
+
+v1::TrackedFrame trackedFrameOf(uint64_t request_id, int index, int64_t sensor_timestamp_ns,
+                                const vision::BodyTrack& track) {
+  v1::TrackedFrame f;
+  f.set_request_id(request_id);
+  f.set_index(static_cast<uint32_t>(index));
+  f.set_sensor_timestamp_ns(sensor_timestamp_ns);
+  for (size_t a = 0; a < 2; ++a) {
+    const vision::ArmTrack& arm = track.arms[a];
+    const std::pair<const char*, const vision::TrackedJoint*> joints[] = {
+        {"shoulder", &arm.shoulder_joint},
+        {"elbow", &arm.elbow_joint},
+        {"wrist", &arm.wrist_joint}};
+    for (const auto& [name, j] : joints) {
+      v1::JointAngle* out = f.add_joints();
+      out->set_arm(a == 0 ? "left" : "right");
+      out->set_joint(name);
+      out->set_tracked(j->state == vision::JointState::Tracked);
+      out->set_angle_deg(out->tracked() ? j->angle_deg : 0.0);
+      out->set_confidence(j->confidence);
+      out->set_reason(j->reason);
+    }
+  }
+  f.set_head_found(track.head_tilt_deg.has_value());
+  f.set_head_tilt_deg(track.head_tilt_deg.value_or(0.0));
+  return f;
+}
+
+}  // namespace bodybooth::daemon

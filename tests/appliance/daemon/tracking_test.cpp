@@ -1,0 +1,107 @@
+// The tracking mode's wire side on the booth: the host's tracking model validated field by
+// field, and each tracked frame laid out as the host's log reads it.
+#include "appliance/daemon/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace bodybooth::daemon {
+namespace {
+
+namespace v1 = wire::v1;
+
+v1::TrackingModel goodModel() {
+  v1::TrackingModel m;
+  m.set_width(1280);
+  m.set_height(960);
+  for (v1::TrackedArm* a : {m.mutable_left(), m.mutable_right()}) {
+    a->set_shoulder_x(a == m.mutable_left() ? 700 : 580);
+    a->set_shoulder_y(300);
+    a->set_upper_px(150);
+    a->set_lower_px(140);
+    a->set_hand_px(90);
+    a->set_outward(a == m.mutable_left() ? 1 : -1);
+  }
+  m.set_neck_x(640);
+  m.set_neck_y(250);
+  m.set_head_top_x(641);
+  m.set_head_top_y(120);
+  return m;
+}
+
+std::string refusal(const v1::TrackingModel& m) {
+  try {
+    trackingModelOf(m);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(TrackingWireTest, TheModelIsReadAndEachBadFieldNamed) {
+  const vision::TrackingModel m = trackingModelOf(goodModel());
+  EXPECT_EQ(m.width, 1280);
+  EXPECT_EQ(m.arms[0].outward, 1);
+  EXPECT_DOUBLE_EQ(m.arms[1].shoulder.x(), 580);
+  EXPECT_DOUBLE_EQ(m.arms[0].hand_px, 90);
+  EXPECT_DOUBLE_EQ(m.head_top.y(), 120);
+
+  v1::TrackingModel bad = goodModel();
+  bad.set_width(0);
+  EXPECT_EQ(refusal(bad), "tracking model: width/height must be an image size");
+  bad = goodModel();
+  bad.clear_right();
+  EXPECT_EQ(refusal(bad), "tracking model: left/right are both required");
+  bad = goodModel();
+  bad.mutable_left()->set_shoulder_x(2000);
+  EXPECT_EQ(refusal(bad), "tracking model: left.shoulder must be inside the image");
+  bad = goodModel();
+  bad.mutable_right()->set_lower_px(std::nan(""));
+  EXPECT_EQ(refusal(bad), "tracking model: right.lower_px must be a length in pixels");
+  bad = goodModel();
+  bad.mutable_right()->set_outward(1);
+  EXPECT_EQ(refusal(bad), "tracking model: outward must differ between the arms");
+  bad = goodModel();
+  bad.set_head_top_y(400);
+  EXPECT_EQ(refusal(bad), "tracking model: head_top must be above the neck");
+}
+
+TEST(TrackingWireTest, LimitsAreRequired) {
+  v1::StartTracking start;
+  EXPECT_THROW(trackingLimitsOf(start), std::invalid_argument);
+  start.set_duration_ms(5000);
+  const booth::TrackingLimits l = trackingLimitsOf(start);
+  EXPECT_EQ(l.max_frames, 0);
+  EXPECT_EQ(l.duration.count(), 5000);
+  start.set_max_frames(2'000'000);
+  EXPECT_THROW(trackingLimitsOf(start), std::invalid_argument);
+}
+
+TEST(TrackingWireTest, AFrameCarriesSixJointsInOrder) {
+  vision::BodyTrack t;
+  t.arms[0].shoulder_joint = {vision::JointState::Tracked, -40.5, 0.9, ""};
+  t.arms[0].elbow_joint = {vision::JointState::Tracked, 12.0, 0.8, ""};
+  t.arms[1].wrist_joint = {vision::JointState::Lost, 0, 0, "hand against the body"};
+  t.head_tilt_deg = 3.5;
+  const v1::TrackedFrame f = trackedFrameOf(7, 3, 123456789, t);
+  EXPECT_EQ(f.request_id(), 7u);
+  EXPECT_EQ(f.index(), 3u);
+  EXPECT_EQ(f.sensor_timestamp_ns(), 123456789);
+  ASSERT_EQ(f.joints_size(), 6);
+  const char* arms[] = {"left", "left", "left", "right", "right", "right"};
+  const char* joints[] = {"shoulder", "elbow", "wrist", "shoulder", "elbow", "wrist"};
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(f.joints(i).arm(), arms[i]);
+    EXPECT_EQ(f.joints(i).joint(), joints[i]);
+  }
+  EXPECT_TRUE(f.joints(0).tracked());
+  EXPECT_DOUBLE_EQ(f.joints(0).angle_deg(), -40.5);
+  EXPECT_FALSE(f.joints(5).tracked());
+  EXPECT_EQ(f.joints(5).reason(), "hand against the body");
+  EXPECT_TRUE(f.head_found());
+  EXPECT_DOUBLE_EQ(f.head_tilt_deg(), 3.5);
+}
+
+}  // namespace
+}  // namespace bodybooth::daemon
