@@ -25,10 +25,15 @@ if(CMAKE_CROSSCOMPILING)
   # dpkg-shlibdeps reads the build machine's dpkg database: name the board's libraries.
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
-  set(bodybooth_board_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libgpiod2, libcamera0.0.3, libstdc++6, libc6, ")
+  # tests/packages/run installs them in an arm64 root and runs the programs: a missing one
+  # fails there.
+  set(bodybooth_common_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libstdc++6, libgcc-s1, libc6, ")
+  set(bodybooth_board_libs "${bodybooth_common_libs}libgpiod2, libcamera0.0.3, ")
+  set(bodybooth_host_libs "${bodybooth_common_libs}libopencv-calib3d406, libopencv-stitching406, libopencv-videoio406, libsqlite3-0, ")
 else()
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
   set(bodybooth_board_libs "")
+  set(bodybooth_host_libs "")
 endif()
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_APPLIANCE_PACKAGE_NAME bodybooth-appliance)
@@ -39,7 +44,7 @@ set(CPACK_DEBIAN_APPLIANCE_PACKAGE_DEPENDS "${bodybooth_board_libs}adduser, proc
 set(CPACK_DEBIAN_APPLIANCE_PACKAGE_CONTROL_EXTRA
     "${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/appliance/postrm")
 set(CPACK_DEBIAN_HOST_PACKAGE_NAME bodybooth-host)
-set(CPACK_DEBIAN_HOST_PACKAGE_DEPENDS "adduser, openssl, systemd")
+set(CPACK_DEBIAN_HOST_PACKAGE_DEPENDS "${bodybooth_host_libs}adduser, openssl, systemd")
 set(CPACK_DEBIAN_HOST_PACKAGE_CONTROL_EXTRA
     "${PROJECT_SOURCE_DIR}/cmake/packaging/host/conffiles;${PROJECT_SOURCE_DIR}/cmake/packaging/host/postinst;${PROJECT_SOURCE_DIR}/cmake/packaging/host/prerm;${PROJECT_SOURCE_DIR}/cmake/packaging/host/postrm")
 set(CPACK_COMPONENT_HOST_DESCRIPTION

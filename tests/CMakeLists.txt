@@ -74,38 +74,40 @@ if(NOT CMAKE_CROSSCOMPILING)
                    ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd)
 endif()
 
-# The host's libraries, programs and their tests (not built for the booth's board).
+# The host's libraries, programs and their tests (-DBODYBOOTH_BUILD_HOST=OFF leaves them out).
 if(BODYBOOTH_BUILD_HOST)
-  # A small VRML97 reader and transform evaluator for checking the exporter's meaning.
-  add_library(bodybooth_vrml_scene STATIC support/vrml_scene.cpp)
-  target_include_directories(bodybooth_vrml_scene PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(bodybooth_vrml_scene PUBLIC Eigen3::Eigen PRIVATE bodybooth_warnings)
-
-  bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
-                 DEPS bodybooth_calib)
-  bodybooth_test(host_recon_test
-    SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
-            host/recon/slices_test.cpp
-    DEPS bodybooth_recon bodybooth_calib bodybooth_synth bodybooth_camera)
-  bodybooth_test(host_pipeline_test
-    SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp
-            host/pipeline/bad_scan_test.cpp
-    DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
-         bodybooth_synth nlohmann_json::nlohmann_json)
-  bodybooth_test(host_motion_test
-    SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
-    DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
-         nlohmann_json::nlohmann_json)
-
-  bodybooth_test(host_server_test
-    SOURCES host/server/store_test.cpp host/server/link_test.cpp host/server/config_test.cpp
-            host/server/tracking_log_test.cpp
-    DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
-  target_compile_definitions(host_server_test PRIVATE
-    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
-    BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
-
+  # The host's unit tests and scripted tests run on the build machine; a cross build (the
+  # host for arm64, for its package) runs the command tests below through its emulator.
   if(NOT CMAKE_CROSSCOMPILING)
+    # A small VRML97 reader and transform evaluator for checking the exporter's meaning.
+    add_library(bodybooth_vrml_scene STATIC support/vrml_scene.cpp)
+    target_include_directories(bodybooth_vrml_scene PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(bodybooth_vrml_scene PUBLIC Eigen3::Eigen PRIVATE bodybooth_warnings)
+
+    bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
+                   DEPS bodybooth_calib)
+    bodybooth_test(host_recon_test
+      SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
+              host/recon/slices_test.cpp
+      DEPS bodybooth_recon bodybooth_calib bodybooth_synth bodybooth_camera)
+    bodybooth_test(host_pipeline_test
+      SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp
+              host/pipeline/bad_scan_test.cpp
+      DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
+           bodybooth_synth nlohmann_json::nlohmann_json)
+    bodybooth_test(host_motion_test
+      SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
+      DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
+           nlohmann_json::nlohmann_json)
+
+    bodybooth_test(host_server_test
+      SOURCES host/server/store_test.cpp host/server/link_test.cpp host/server/config_test.cpp
+              host/server/tracking_log_test.cpp
+      DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
+    target_compile_definitions(host_server_test PRIVATE
+      BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
+      BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
+
     add_test(NAME cli.booth_end_to_end
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/booth_end_to_end.sh
                      $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>
@@ -122,6 +124,23 @@ if(BODYBOOTH_BUILD_HOST)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
                      ${PROJECT_SOURCE_DIR}/systemd/bodybooth-host.service
                      $<TARGET_FILE:bodybooth-host> ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd-host)
+    add_test(NAME cli.host_reconstruct_batch_with_a_bad_scan
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reconstruct_batch.sh $<TARGET_FILE:bodybooth-host>
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
+    set_tests_properties(cli.host_reconstruct_batch_with_a_bad_scan PROPERTIES
+                         FIXTURES_REQUIRED "sample_scan;sample_cameras")
+    add_test(NAME cli.debian_packages
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_contents.sh ${PROJECT_BINARY_DIR}
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-packages)
+    add_test(NAME cli.host_animate_sample
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/animate_sample.sh $<TARGET_FILE:bodybooth-host>
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
+                     ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
+    set_tests_properties(cli.host_animate_sample PROPERTIES
+                         FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
   endif()
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)
@@ -145,15 +164,6 @@ if(BODYBOOTH_BUILD_HOST)
   set_tests_properties(cli.host_reconstruct_sample PROPERTIES
                        FIXTURES_REQUIRED "sample_scan;sample_cameras"
                        PASS_REGULAR_EXPRESSION "1 scans: 1 reconstructed, 0 failed")
-  add_test(NAME cli.host_reconstruct_batch_with_a_bad_scan
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/reconstruct_batch.sh $<TARGET_FILE:bodybooth-host>
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-batch)
-  set_tests_properties(cli.host_reconstruct_batch_with_a_bad_scan PROPERTIES
-                       FIXTURES_REQUIRED "sample_scan;sample_cameras")
-  add_test(NAME cli.debian_packages
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/package_contents.sh ${PROJECT_BINARY_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-packages)
   add_test(NAME cli.host_reconstruct_no_camera_file
            COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
                    --cameras /nonexistent/cameras.json)
@@ -165,14 +175,6 @@ if(BODYBOOTH_BUILD_HOST)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
   set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
                        FIXTURES_SETUP sample_angles PASS_REGULAR_EXPRESSION "40 frames tracked")
-  add_test(NAME cli.host_animate_sample
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/animate_sample.sh $<TARGET_FILE:bodybooth-host>
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1 ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
-                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
-                   ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
-  set_tests_properties(cli.host_animate_sample PROPERTIES
-                       FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
 endif()
 
 if(BODYBOOTH_BUILD_BENCHMARKS)
