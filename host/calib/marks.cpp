@@ -66,15 +66,34 @@ std::vector<DetectedMark> detectMarks(const cv::Mat& bgr, const MarkOptions& o,
                  stats.at<int>(k, cv::CC_STAT_WIDTH) + 6,
                  stats.at<int>(k, cv::CC_STAT_HEIGHT) + 6) &
         cv::Rect(0, 0, bgr.cols, bgr.rows);
-    // Darkness-weighted centroid over the blob and a 2 px rim (its anti-aliased edge).
+    // Darkness-weighted centroid over the blob and a 2 px rim (its anti-aliased edge),
+    // darkness measured against the face's own white around the mark (faces facing the
+    // light at other angles are lit differently).
     cv::Mat blob = labels(box) == k;
     cv::dilate(blob, blob, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    const cv::Rect outer_box = cv::Rect(box.x - 3, box.y - 3, box.width + 6, box.height + 6) &
+                               cv::Rect(0, 0, bgr.cols, bgr.rows);
+    cv::Mat ring = cv::Mat::zeros(outer_box.size(), CV_8UC1);
+    blob.copyTo(ring(box - outer_box.tl()));
+    cv::Mat grown;
+    cv::dilate(ring, grown, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+    ring = grown & ~ring & cube(outer_box) & white(outer_box);
+    std::vector<uint8_t> around;
+    for (int y = 0; y < ring.rows; ++y)
+      for (int x = 0; x < ring.cols; ++x)
+        if (ring.at<uint8_t>(y, x))
+          around.push_back(gray.at<uint8_t>(outer_box.y + y, outer_box.x + x));
+    double local_white = white_level;
+    if (around.size() >= 8) {
+      std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
+      local_white = around[around.size() / 2];
+    }
     double sw = 0, sx = 0, sy = 0;
     for (int y = 0; y < box.height; ++y) {
       for (int x = 0; x < box.width; ++x) {
         if (!blob.at<uint8_t>(y, x))
           continue;
-        const double w = std::max(0.0, white_level - gray.at<uint8_t>(box.y + y, box.x + x));
+        const double w = std::max(0.0, local_white - gray.at<uint8_t>(box.y + y, box.x + x));
         sw += w;
         sx += w * (box.x + x);
         sy += w * (box.y + y);

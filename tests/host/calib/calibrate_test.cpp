@@ -38,11 +38,17 @@ TEST_P(SampleCalibrationTest, FindsIdentifiesAndCalibrates) {
   const auto marks = identifyMarks(detected, cube, camera, "cube_" + camera);
   // Every mark is identified as the cube mark whose projection it is.
   const nlohmann::json truth = sampleJson("cube_marks.json");
+  double sum_error = 0;
   for (const IdentifiedMark& m : marks) {
     const auto& p = truth["marks"][m.mark->id]["projection"][camera];
-    EXPECT_LT(std::hypot(m.pixel.x - p[0].get<double>(), m.pixel.y - p[1].get<double>()), 0.5)
-        << m.mark->name;
+    const double e = std::hypot(m.pixel.x - p[0].get<double>(), m.pixel.y - p[1].get<double>());
+    EXPECT_LT(e, 0.5) << m.mark->name;
+    sum_error += e;
   }
+  const double mean_error = sum_error / static_cast<double>(marks.size());
+  std::printf("%s: marks %.3f px from their true projections on average\n", camera.c_str(),
+              mean_error);
+  EXPECT_LT(mean_error, 0.2);
   const CameraCalibration c = calibrateCamera(camera, marks, image.size());
   const nlohmann::json cams = sampleJson("cameras.json")["cameras"][camera];
   const double f_true = cams["K"][0][0];
@@ -57,9 +63,9 @@ TEST_P(SampleCalibrationTest, FindsIdentifiesAndCalibrates) {
       1000.0 * (c.opencv_centre_world - centre_true).norm());
   EXPECT_LE(c.rms_px, 0.5);
   EXPECT_LE(std::abs(f_error), 0.01);
-  // Target 25 mm; one 0.5 m cube at 3.3 m couples focal length and distance: the front
-  // camera comes out 27 mm short, see the README.
-  EXPECT_LE(centre_error_mm, 35.0);
+  // One 0.5 m cube at 3.3 m couples focal length and distance: this is the bound that holds
+  // least easily (the front camera: 23 mm, see the README).
+  EXPECT_LE(centre_error_mm, 25.0);
   EXPECT_EQ(c.residuals.size(), 24u);
   const auto json = nlohmann::json::parse(camerasJson({c}));
   EXPECT_EQ(json["schema"], "bodybooth.cameras/1");
