@@ -156,8 +156,10 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
     if (auto it = booths_.find(booth->id); it != booths_.end() && it->second == booth)
       booths_.erase(it);
     for (auto& [id, pending] : pending_) {
-      if (pending->booth_id == booth->id)
+      if (pending->booth_id == booth->id) {
+        pending->extended = false;  // no more frames will come: stop waiting now
         pending->answered->cancel();
+      }
     }
     BB_LOG(server, Info) << "booth " << booth->id << " disconnected: " << why;
   } else {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
@@ -15,6 +16,7 @@
 #include "appliance/uplink/uplink.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/calib/calibrate.hpp"
+#include "host/server/control.hpp"
 #include "host/server/server.hpp"
 
 namespace bodybooth {
@@ -78,6 +80,7 @@ class LinkTest : public ::testing::Test {
     c.tls = {root_ / "pki/ca.crt", root_ / "pki/host-1.crt", root_ / "pki/host-1.key"};
     c.textured = false;
     c.idle_timeout = 2000ms;
+    c.control_socket = dir_ / "host.sock";
     store_ = std::make_unique<server::ScanStore>(c.store_dir);
     server_ = std::make_unique<server::Server>(c, *store_);
     thread_ = std::thread([this] { server_->run(); });
@@ -251,6 +254,80 @@ TEST_F(LinkTest, WrongPeersAndBadFramesAreRefusedWhileAGoodBoothIsServed) {
   ASSERT_TRUE(waitFor([&] { return up.stats().uploaded == 1; })) << up.stats().last_error;
   EXPECT_EQ(up.stats().connections, 1) << "the good booth's link was never dropped";
   EXPECT_EQ(store_->list().size(), 1u);
+}
+
+// A booth's tracking run through the host's control socket: the frames the booth streams are
+// in the store as they arrive; the reply names them; a booth that goes mid-run ends the wait
+// at once, its frames kept.
+v1::Frame trackedFrame(uint64_t request_id, uint32_t index) {
+  v1::Frame f;
+  v1::TrackedFrame* t = f.mutable_tracked_frame();
+  t->set_request_id(request_id);
+  t->set_index(index);
+  for (const char* arm : {"left", "right"}) {
+    for (const char* joint : {"shoulder", "elbow", "wrist"}) {
+      v1::JointAngle* j = t->add_joints();
+      j->set_arm(arm);
+      j->set_joint(joint);
+      j->set_tracked(true);
+      j->set_angle_deg(index);
+    }
+  }
+  return f;
+}
+
+TEST_F(LinkTest, ATrackingRunStreamsIntoTheStoreAndEndsWhenTheBoothGoes) {
+  std::atomic<int> runs{0};
+  std::atomic<bool> half_done{false};
+  uplink::Uplink up(boothConfig("booth-1", dir_ / "spool"),
+                    [&](const v1::Request& r, uplink::Responder respond) {
+                      ASSERT_TRUE(r.has_start_tracking());
+                      const int run = ++runs;
+                      for (uint32_t i = 0; i < 3; ++i)
+                        respond.send(trackedFrame(r.request_id(), i));
+                      if (run == 1) {
+                        v1::Reply reply;
+                        reply.set_request_id(r.request_id());
+                        reply.set_ok(true);
+                        reply.set_message("tracked 3 frames");
+                        respond.reply(std::move(reply));
+                      } else {
+                        half_done = true;  // and never a reply: the booth goes
+                      }
+                    });
+  up.start();
+  ASSERT_TRUE(waitFor([&] { return up.stats().connected; })) << up.stats().last_error;
+  v1::ControlRequest req;
+  req.mutable_booth()->set_booth_id("booth-1");
+  req.mutable_booth()->mutable_request()->mutable_start_tracking()->set_max_frames(3);
+  const v1::ControlReply done = server::control(dir_ / "host.sock", req, 20s);
+  ASSERT_TRUE(done.ok()) << done.message();
+  EXPECT_NE(done.message().find("tracked 3 frames; 3 frames of angles in "), std::string::npos)
+      << done.message();
+  const fs::path tracks = dir_ / "store/tracks/booth-1";
+  ASSERT_EQ(std::distance(fs::directory_iterator(tracks), fs::directory_iterator()), 1);
+  const fs::path run = fs::directory_iterator(tracks)->path();
+  std::ifstream csv(run / "angles.csv");
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line))
+    ++lines;
+  EXPECT_EQ(lines, 1 + 3 * 6);
+
+  std::thread leave([&] {
+    if (waitFor([&] { return half_done.load(); }))
+      up.stop();
+  });
+  // Within the control call's 20 s, not the 30 s a silent booth is given: the link's end
+  // ends the wait.
+  const v1::ControlReply gone = server::control(dir_ / "host.sock", req, 20s);
+  leave.join();
+  EXPECT_FALSE(gone.ok());
+  EXPECT_NE(
+      gone.message().find("booth booth-1 did not answer: it disconnected; 3 frames of angles"),
+      std::string::npos)
+      << gone.message();
+  EXPECT_EQ(std::distance(fs::directory_iterator(tracks), fs::directory_iterator()), 2);
 }
 
 TEST_F(LinkTest, TheUplinkReconnectsWhenTheHostComesBack) {
