@@ -59,6 +59,7 @@ struct LibcameraCameras::Impl {
     std::optional<booth::Frame> frame;
     std::string error;  // set when the camera went away
     int64_t last_completed_ns = 0;
+    int64_t armed_ns = 0;  // when a frame was last wanted of it
     std::optional<int32_t> exposure_us;
     std::optional<float> gain;
     std::optional<std::array<float, 2>> colour_gains;
@@ -306,6 +307,8 @@ void LibcameraCameras::arm(bool front, bool side) {
   for (auto& c : m.cams) {
     c.wanted = &c == &m.cams[0] ? front : side;
     c.after_ns = now;
+    if (c.wanted)
+      c.armed_ns = now;
     c.frame.reset();
   }
 }
@@ -341,9 +344,9 @@ bool LibcameraCameras::healthy() const {
   std::lock_guard lock(impl_->mutex);
   const int64_t now = monotonicNs();
   for (const auto& c : impl_->cams) {
-    // A streaming camera completes a request every frame; two seconds without one is a
-    // device that stopped.
-    if (c.error.empty() && now - c.last_completed_ns > 2'000'000'000)
+    // A free-running camera completes a request every frame, a triggered one after each
+    // trigger: wanted two seconds ago and nothing completed since is a device that stopped.
+    if (c.error.empty() && c.armed_ns > c.last_completed_ns && now - c.armed_ns > 2'000'000'000)
       return false;
   }
   return true;

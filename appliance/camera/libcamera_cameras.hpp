@@ -47,8 +47,10 @@ class LibcameraCameras : public booth::Cameras {
   Pair collect(booth::Millis timeout) override;
 
   // False once a camera stopped completing requests (its device went away without libcamera
-  // noticing): libcamera 0.0.3 cannot stop such a camera without aborting the process, so
-  // the owner must not destroy this object but restart the process (systemd does).
+  // noticing): a frame was wanted of it more than 2 s ago and no request has completed since
+  // (so a camera in external-trigger mode, silent between triggers, counts as healthy).
+  // libcamera 0.0.3 cannot stop such a camera without aborting the process, so the owner
+  // must not destroy this object but restart the process (systemd does).
   bool healthy() const;
 
   // What the cameras are and how they were configured ("front: platform/vimc.0 Sensor B,

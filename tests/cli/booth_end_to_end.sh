@@ -6,7 +6,8 @@
 # it. Then, over the host's control socket, a running booth is listed, asked for its status,
 # asked to track the scanned person's joints (streamed to the host's store, checked against
 # the host's own tracking of the same frames), given a parameter (a bad one and one the
-# cameras refuse are refused with the reason), and asked for a scan. Ends with
+# cameras refuse are refused with the reason), asked for a scan, and seen by the host to fail
+# and recover when its capture goes away and comes back. Ends with
 # the models, measurements and previews in the host's scan store, and prints where.
 # Every wait is bounded.
 #
@@ -83,7 +84,9 @@ grep -q 'every scan delivered' "$work/booth1.log" || fail "the scan was not deli
 
 say "a running booth over the control socket"
 booth_config "" 0
-BODYBOOTH_LOG='*=info' timeout 300 "$daemon" --config "$work/bodyboothd-0.yaml" \
+# --foreground: timeout forwards every SIGHUP to the daemon (otherwise it ignores all but the
+# first, having sent it to its whole process group).
+BODYBOOTH_LOG='*=info' timeout --foreground 300 "$daemon" --config "$work/bodyboothd-0.yaml" \
   > "$work/booth0.out" 2> "$work/booth0.log" &
 booth_pid=$!
 wait_for 20 sh -c "'$host' booths --control '$work/host.sock' | grep -qx booth-1" ||
@@ -117,6 +120,19 @@ grep -q "refused: .*no-such-capture.*the previous value is kept" "$work/hw-set.t
   fail "the parameter is not in the running configuration"
 "$host" booth booth-1 scan --control "$work/host.sock" > "$work/scan.txt" || fail "scan: $(cat "$work/scan.txt")"
 grep -q "^spooled" "$work/scan.txt" || fail "scan: $(cat "$work/scan.txt")"
+
+say "a device fault reaches the host: the capture goes away, then comes back (SIGHUP)"
+sed "s|replay_dir: $sample|replay_dir: $work/gone|" "$work/bodyboothd-0.yaml" > "$work/bodyboothd-0.faulty"
+mv "$work/bodyboothd-0.yaml" "$work/bodyboothd-0.saved"
+mv "$work/bodyboothd-0.faulty" "$work/bodyboothd-0.yaml"
+kill -HUP "$booth_pid"
+booth_state() { "$host" booth booth-1 status --control "$work/host.sock" | grep "^booth booth-1:"; }
+wait_for 20 sh -c "'$host' booth booth-1 status --control '$work/host.sock' | grep -q 'hardware error: replay camera: no capture $work/gone'" ||
+  fail "the host does not see the fault: $(booth_state)"
+mv "$work/bodyboothd-0.saved" "$work/bodyboothd-0.yaml"
+kill -HUP "$booth_pid"
+wait_for 20 sh -c "'$host' booth booth-1 status --control '$work/host.sock' | grep -q '^booth booth-1: idle'" ||
+  fail "the booth did not recover: $(booth_state)"
 
 say "waiting for the host to reconstruct both scans"
 done_both() { [ "$("$host" scans --control "$work/host.sock" | grep -c ' done ')" -eq 2 ]; }
