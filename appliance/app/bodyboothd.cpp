@@ -318,7 +318,8 @@ class Daemon {
           BB_LOG(booth, Error) << "parameter from the host " << r.message();
         } else {
           r.set_ok(true);
-          r.set_message(setting);
+          r.set_message(setting +
+                        (b_.session ? "" : "; the booth still cannot scan: " + b_.hardware_error));
           BB_LOG(booth, Info) << "parameter set by the host: " << r.message();
           noteRecovery();
         }
