@@ -183,6 +183,9 @@ TEST_F(PackageTest, NamesThatCouldEscapeOrHideAreRefused) {
                           "raw/", "with space", "back\\slash", "raw//x"}) {
     expectWireError([&] { checkPackage(withFile(bad)); }, "is not allowed");
   }
+  // Dots inside a name are only dots (the fuzzer's first report: its check was too strict).
+  EXPECT_NO_THROW(checkPackage(withFile("raw/front..jpg")));
+  EXPECT_NO_THROW(checkPackage(withFile("a.b-c_d")));
   expectWireError([&] { checkPackage(withFile("front_mask.png")); }, "appears twice");
   expectWireError([&] { checkPackage(withFile("front_mask.png/x")); }, "also a directory");
 }

@@ -18,11 +18,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const WireError&) {
     return 0;
   }
+  // An accepted name is one or two non-empty components, none starting with a dot (so none
+  // is "." or ".."): it can neither escape the scan directory nor hide in it. Dots inside a
+  // component ("front..jpg") are harmless.
   for (const auto& f : package.files()) {
     const std::string& n = f.name();
-    if (n.empty() || n[0] == '/' || n[0] == '.' || n.find("..") != std::string::npos ||
-        n.find("/.") != std::string::npos)
-      std::abort();  // an accepted name that could escape or hide
+    const size_t slash = n.find('/');
+    for (const std::string& part :
+         {n.substr(0, slash),
+          slash == std::string::npos ? std::string("x") : n.substr(slash + 1)}) {
+      if (part.empty() || part[0] == '.' || part.find('/') != std::string::npos)
+        std::abort();  // an accepted name that could escape or hide
+    }
   }
   return 0;
 }
