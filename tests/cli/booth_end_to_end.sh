@@ -152,5 +152,6 @@ for d in "$work"/store/scans/*/; do
   echo "model: ${d}model.wrl"
   echo "       ${d}measurements.json, ${d}preview_*.png"
 done
+echo "tracked angles: ${streamed}angles.csv (streamed by the booth)"
 echo "scan index: $work/store/index.sqlite (bodybooth-host scans --control SOCKET lists it)"
 echo "the booth end to end works"
