@@ -1,6 +1,7 @@
-// Tracking benchmark: one 640×480 frame of the sample's tracking sequence, segmented against
-// the plate and both arms tracked (what `bodybooth-host track` does per frame), beside a
-// memcpy of the frame's bytes measured in the same run. Run:
+// Tracking benchmark: one 640×480 frame of the sample's tracking sequence tracked by
+// vision::BodyTracker (segmented against the plate, both arms and the head: what `bodybooth-host
+// track` and the booth's tracking mode do per frame), beside a memcpy of the frame's bytes
+// measured in the same run. Run:
 //   taskset -c 1 build/bench/tests/bench/track_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
@@ -19,7 +20,7 @@ using namespace bodybooth::vision;
 
 struct Sequence {
   cv::Mat plate, frame;
-  std::array<ArmModel, 2> arms;
+  TrackingModel model;
 };
 
 const Sequence& sequence() {
@@ -29,9 +30,13 @@ const Sequence& sequence() {
     out.plate = cv::imread(dir + "/images/background_front.jpg");
     cv::resize(out.plate, out.plate, {640, 480}, 0, 0, cv::INTER_AREA);
     out.frame = cv::imread(dir + "/tracking/frames/f012.jpg");
-    // The sample's shoulders and arm lengths at half size (from its scan).
-    out.arms[0] = {{344.5, 232.7}, 38.0, 40.2, 26.0, 1};
-    out.arms[1] = {{293.5, 232.6}, 35.3, 38.6, 27.0, -1};
+    // The sample's shoulders, arm lengths, neck and head top at half size (from its scan).
+    out.model.arms[0] = {{344.5, 232.7}, 38.0, 40.2, 26.0, 1};
+    out.model.arms[1] = {{293.5, 232.6}, 35.3, 38.6, 27.0, -1};
+    out.model.neck = {319.8, 212.0};
+    out.model.head_top = {321.2, 177.0};
+    out.model.width = 640;
+    out.model.height = 480;
     return out;
   }();
   return s;
@@ -49,18 +54,13 @@ BENCHMARK(BM_MemcpyFloor)->Unit(benchmark::kMicrosecond);
 
 void BM_TrackFrame(benchmark::State& state) {
   const Sequence& s = sequence();
-  const SegmentationOptions seg;
-  const SilhouetteOptions sil;
-  const BackgroundModel model = BackgroundModel::fromPlate(s.plate, seg);
-  for (auto _ : state) {
-    const SilhouetteResult r = silhouetteOfFrame(model, s.frame, seg, sil);
-    if (!r.silhouette) {
-      state.SkipWithError("no subject in the benchmark frame");
-      break;
-    }
-    for (const ArmModel& arm : s.arms)
-      benchmark::DoNotOptimize(trackArm(r.silhouette->mask, arm, {}));
+  BodyTracker tracker(s.plate, s.model);
+  if (!tracker.track(s.frame).silhouette.data) {
+    state.SkipWithError("no subject in the benchmark frame");
+    return;
   }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(tracker.track(s.frame));
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -72,7 +72,7 @@ void BM_TrackArmsOnly(benchmark::State& state) {
   const BackgroundModel model = BackgroundModel::fromPlate(s.plate, seg);
   const SilhouetteResult r = silhouetteOfFrame(model, s.frame, seg, {});
   for (auto _ : state) {
-    for (const ArmModel& arm : s.arms)
+    for (const ArmModel& arm : s.model.arms)
       benchmark::DoNotOptimize(trackArm(r.silhouette->mask, arm, {}));
   }
 }
