@@ -106,14 +106,11 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   cv::Mat half = silhouette(side).clone();
   const cv::Point in_half = shoulder_px - side.tl();
   half.at<uint8_t>(in_half) = 255;
-  cv::Mat labels, stats, centroids;
-  cv::connectedComponentsWithStats(half, labels, stats, centroids, 8, CV_32S);
-  const int label = labels.at<int>(in_half);
-  const cv::Rect box(stats.at<int>(label, cv::CC_STAT_LEFT), stats.at<int>(label, cv::CC_STAT_TOP),
-                     stats.at<int>(label, cv::CC_STAT_WIDTH),
-                     stats.at<int>(label, cv::CC_STAT_HEIGHT));
+  // The shoulder's 8-connected piece, marked by a flood fill (which visits only its pixels).
+  cv::Rect box;
+  cv::floodFill(half, in_half, cv::Scalar(128), &box, cv::Scalar(0), cv::Scalar(0), 8);
   cv::Mat region(box.height + 2, box.width + 2, CV_8UC1, cv::Scalar(0));
-  cv::Mat(labels(box) == label).copyTo(region(cv::Rect(1, 1, box.width, box.height)));
+  cv::Mat(half(box) == 128).copyTo(region(cv::Rect(1, 1, box.width, box.height)));
   const cv::Point offset = side.tl() + box.tl() - cv::Point(1, 1);
   const cv::Point start = shoulder_px - offset;
   cv::Mat dt;
