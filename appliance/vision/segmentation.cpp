@@ -124,11 +124,13 @@ BODYBOOTH_SIMD_CLONES void classifyRowPlate(const uint8_t* __restrict f,
                            static_cast<float>(fe < ee) *  // α < 1
                            static_cast<float>(uu_ee >= kMinBoothSin2 * ee);
     const bool chroma = (cd2_ee - t2 * ee) * uu_ee > discount * ru_ee * ru_ee;
-    const bool lit = chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee);
-    const float d0 = f0 - e0, d1 = f1 - e1, d2 = f2 - e2;
-    const bool dark = d0 * d0 + d1 * d1 + d2 * d2 > t2;
-    const bool subject = ee < kDarkPlate2 ? dark : lit;
-    out[i] = static_cast<uint8_t>(-static_cast<int>(subject));
+    // The two decisions as 0/1 floats and the dark-plate choice between them as a float
+    // select: GCC 12 vectorises that, but not a select between two boolean masks (which
+    // had made this loop scalar, 6× slower).
+    const float lit = static_cast<float>(chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee));
+    const float far = static_cast<float>(ff - 2.f * fe + ee > t2);  // |F − E|² > T²
+    const float subject = ee < kDarkPlate2 ? far : lit;
+    out[i] = static_cast<uint8_t>(255.f * subject);
   }
 }
 
