@@ -50,7 +50,8 @@ struct ButtonEvent {
 class Lines {
  public:
   virtual ~Lines() = default;
-  // The next debounced button edge, or nullopt after `timeout`.
+  // The next debounced button edge, or nullopt after `timeout` (0: a poll, which still takes
+  // the edges that came since the last call).
   virtual std::optional<ButtonEvent> waitButton(Millis timeout) = 0;
   // Both camera triggers high for `width`, switched together by one request.
   virtual void pulseTriggers(std::chrono::microseconds width) = 0;

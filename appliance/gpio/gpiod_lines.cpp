@@ -126,18 +126,21 @@ std::optional<booth::ButtonEvent> GpiodLines::waitButton(booth::Millis timeout) 
     if (auto settled = m.debouncer.poll(m.now()))
       return settled;
     const booth::Millis now = m.now();
-    if (now >= until)
-      return std::nullopt;
-    // Wake for the next edge, for a pending level to settle, or at the deadline.
-    const booth::Millis wait = std::min(until - now, m.config.debounce);
+    // Wake for the next edge, for a pending level to settle, or at the deadline; past the
+    // deadline, only take the edges already queued (so a zero timeout polls them).
+    const booth::Millis wait =
+        now >= until ? booth::Millis(0) : std::min(until - now, m.config.debounce);
     bool edge = false;
     try {
       edge = m.button.event_wait(std::chrono::duration_cast<std::chrono::nanoseconds>(wait));
     } catch (const std::system_error& e) {
       throw GpioError(m.config.button.describe() + ": waiting for an edge: " + e.what());
     }
-    if (!edge)
+    if (!edge) {
+      if (now >= until)
+        return std::nullopt;
       continue;
+    }
     const gpiod::line_event ev = m.button.event_read();
     // With FLAG_ACTIVE_LOW a rising edge is the logical one: the press.
     if (auto settled = m.debouncer.feed(ev.event_type == gpiod::line_event::RISING_EDGE, m.now()))

@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "appliance/camera/libcamera_cameras.hpp"
@@ -79,6 +80,26 @@ TEST_F(GpioTest, AButtonPressIsDebouncedIntoOnePressAndOneRelease) {
   EXPECT_GT(held, 300ms);
   EXPECT_LT(held, 600ms);
   EXPECT_FALSE(lines.waitButton(100ms)) << "the bounces gave extra edges";
+}
+
+// A busy loop (the tracking mode's) polls the button with a zero timeout between frames: the
+// edges that came meanwhile must still be read and debounced.
+TEST_F(GpioTest, AZeroTimeoutPollsTheEdgesAlreadyQueued) {
+  gpio::GpiodLines lines(boothLines());
+  simPull(kButton, "pull-up");
+  EXPECT_FALSE(lines.waitButton(0ms));
+  simPull(kButton, "pull-down");  // pressed while the loop is busy elsewhere
+  std::optional<booth::ButtonEvent> press;
+  for (int frame = 0; frame < 50 && !press; ++frame) {
+    std::this_thread::sleep_for(10ms);  // a frame's work
+    press = lines.waitButton(0ms);
+  }
+  simPull(kButton, "pull-up");
+  ASSERT_TRUE(press) << "the press was never seen by zero-timeout polls";
+  EXPECT_TRUE(press->pressed);
+  const auto release = lines.waitButton(1000ms);
+  ASSERT_TRUE(release);
+  EXPECT_FALSE(release->pressed);
 }
 
 TEST_F(GpioTest, BothTriggersSwitchTogetherAndTheLedsFollowThePattern) {
