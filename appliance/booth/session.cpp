@@ -122,9 +122,8 @@ TrackingResult ScanSession::track(const vision::TrackingModel& model, TrackingLi
       break;
     }
     for (const vision::ArmTrack& arm : t.arms) {
-      for (const vision::TrackedJoint* j :
-           {&arm.shoulder_joint, &arm.elbow_joint, &arm.wrist_joint})
-        out.lost_joints += j->state == vision::JointState::Lost ? 1 : 0;
+      for (size_t j = 0; j < 3; ++j)
+        out.lost_joints += arm.joint(j).state == vision::JointState::Lost ? 1 : 0;
     }
     sink(out.frames, pair.front->sensor_timestamp_ns, t);
     ++out.frames;

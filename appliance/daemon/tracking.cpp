@@ -61,19 +61,15 @@ v1::TrackedFrame trackedFrameOf(uint64_t request_id, int index, int64_t sensor_t
   f.set_index(static_cast<uint32_t>(index));
   f.set_sensor_timestamp_ns(sensor_timestamp_ns);
   for (size_t a = 0; a < 2; ++a) {
-    const vision::ArmTrack& arm = track.arms[a];
-    const std::pair<const char*, const vision::TrackedJoint*> joints[] = {
-        {"shoulder", &arm.shoulder_joint},
-        {"elbow", &arm.elbow_joint},
-        {"wrist", &arm.wrist_joint}};
-    for (const auto& [name, j] : joints) {
+    for (size_t j = 0; j < 3; ++j) {
+      const vision::TrackedJoint& joint = track.arms[a].joint(j);
       v1::JointAngle* out = f.add_joints();
       out->set_arm(a == 0 ? "left" : "right");
-      out->set_joint(name);
-      out->set_tracked(j->state == vision::JointState::Tracked);
-      out->set_angle_deg(out->tracked() ? j->angle_deg : 0.0);
-      out->set_confidence(j->confidence);
-      out->set_reason(j->reason);
+      out->set_joint(vision::kJointNames[j]);
+      out->set_tracked(joint.state == vision::JointState::Tracked);
+      out->set_angle_deg(out->tracked() ? joint.angle_deg : 0.0);
+      out->set_confidence(joint.confidence);
+      out->set_reason(joint.reason);
     }
   }
   f.set_head_found(track.head_tilt_deg.has_value());

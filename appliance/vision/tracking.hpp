@@ -53,11 +53,21 @@ struct TrackedJoint {
   std::string reason;     // why it is lost
 };
 
+// The joints' names in angle files, in the order of ArmTrack::joint(j).
+inline constexpr std::array<const char*, 3> kJointNames = {"shoulder", "elbow", "wrist"};
+
 struct ArmTrack {
   Vec2 shoulder;
   std::optional<Vec2> elbow, wrist, fingertip;
   TrackedJoint shoulder_joint, elbow_joint, wrist_joint;  // θS, θE, θW
   std::vector<cv::Point> skeleton;                        // shoulder → fingertip
+  // j = 0, 1, 2: θS, θE, θW.
+  const TrackedJoint& joint(size_t j) const {
+    return j == 0 ? shoulder_joint : j == 1 ? elbow_joint : wrist_joint;
+  }
+  TrackedJoint& joint(size_t j) {
+    return j == 0 ? shoulder_joint : j == 1 ? elbow_joint : wrist_joint;
+  }
 };
 
 // `silhouette`: CV_8U, 255 = subject, in the frame's resolution.

@@ -119,9 +119,10 @@ void fillTracking(wire::v1::StartTracking& t, const TrackingArgs& a) {
     throw std::runtime_error("booth track: give --scan SCANDIR (the person's scan)");
   if (a.frames == 0 && a.seconds <= 0)
     throw std::runtime_error("booth track: give --frames N or --seconds S");
-  const vision::TrackingModel m = motion::trackingModel(a.scan_dir);
+  const scan::Manifest manifest = motion::readScan(a.scan_dir);
+  const vision::TrackingModel m = motion::trackingModel(manifest, a.scan_dir);
   wire::v1::TrackingModel* w = t.mutable_model();
-  w->set_scan_id(scan::readManifest(a.scan_dir).scan_id);
+  w->set_scan_id(manifest.scan_id);
   w->set_width(static_cast<uint32_t>(m.width));
   w->set_height(static_cast<uint32_t>(m.height));
   for (size_t i = 0; i < 2; ++i) {

@@ -4,15 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "appliance/pipeline/process_capture.hpp"
-#include "appliance/vision/segmentation.hpp"
-#include "appliance/vision/silhouette.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/motion/frame_source.hpp"
 
@@ -22,24 +19,21 @@ namespace {
 namespace fs = std::filesystem;
 using vision::JointState;
 
-const char* kJointNames[3] = {"shoulder", "elbow", "wrist"};
-vision::TrackedJoint& jointOf(vision::ArmTrack& a, int j) {
-  return j == 0 ? a.shoulder_joint : j == 1 ? a.elbow_joint : a.wrist_joint;
-}
+using vision::kJointNames;
 
 // [1 2 1] / 4 over the frame and its neighbours, where all three are tracked.
 void smoothAngles(std::vector<FrameAngles>& frames) {
   for (int arm = 0; arm < 2; ++arm) {
-    for (int j = 0; j < 3; ++j) {
+    for (size_t j = 0; j < 3; ++j) {
       std::vector<double> raw;
       for (auto& f : frames)
-        raw.push_back(jointOf(f.arms[static_cast<size_t>(arm)], j).angle_deg);
+        raw.push_back(f.arms[static_cast<size_t>(arm)].joint(j).angle_deg);
       for (size_t i = 1; i + 1 < frames.size(); ++i) {
         auto tracked = [&](size_t k) {
-          return jointOf(frames[k].arms[static_cast<size_t>(arm)], j).state == JointState::Tracked;
+          return frames[k].arms[static_cast<size_t>(arm)].joint(j).state == JointState::Tracked;
         };
         if (tracked(i - 1) && tracked(i) && tracked(i + 1)) {
-          jointOf(frames[i].arms[static_cast<size_t>(arm)], j).angle_deg =
+          frames[i].arms[static_cast<size_t>(arm)].joint(j).angle_deg =
               0.25 * (raw[i - 1] + 2 * raw[i] + raw[i + 1]);
         }
       }
@@ -75,8 +69,8 @@ cv::Mat overlay(const cv::Mat& frame, const cv::Mat& silhouette, const FrameAngl
   for (int a = 0; a < 2; ++a) {
     std::ostringstream line;
     line << (a == 0 ? "left " : "right");
-    for (int j = 0; j < 3; ++j) {
-      const auto& joint = jointOf(const_cast<vision::ArmTrack&>(f.arms[static_cast<size_t>(a)]), j);
+    for (size_t j = 0; j < 3; ++j) {
+      const auto& joint = f.arms[static_cast<size_t>(a)].joint(j);
       char buf[48];
       if (joint.state == JointState::Tracked)
         std::snprintf(buf, sizeof buf, "  %s %+.0f", kJointNames[j], joint.angle_deg);
@@ -93,12 +87,18 @@ cv::Mat overlay(const cv::Mat& frame, const cv::Mat& silhouette, const FrameAngl
 
 }  // namespace
 
-vision::TrackingModel trackingModel(const fs::path& scan_dir) {
+scan::Manifest readScan(const fs::path& scan_dir) {
   try {
-    return pipeline::trackingModelOf(scan::readManifest(scan_dir));
+    return scan::readManifest(scan_dir);
   } catch (const scan::ScanFormatError& e) {
     throw TrackError(std::string("scan: ") + e.what());
-  } catch (const std::exception& e) {
+  }
+}
+
+vision::TrackingModel trackingModel(const scan::Manifest& manifest, const fs::path& scan_dir) {
+  try {
+    return pipeline::trackingModelOf(manifest);
+  } catch (const std::invalid_argument& e) {
     throw TrackError(scan_dir.string() + ": " + e.what());
   }
 }
@@ -106,7 +106,7 @@ vision::TrackingModel trackingModel(const fs::path& scan_dir) {
 namespace {
 
 TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& options) {
-  const vision::TrackingModel model = trackingModel(req.scan_dir);
+  const vision::TrackingModel model = trackingModel(readScan(req.scan_dir), req.scan_dir);
   FrameSource source(req.video);
   cv::Mat frame;
   std::string name;
@@ -152,8 +152,8 @@ TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& opt
       vision::ArmTrack& arm = f.arms[static_cast<size_t>(a)];
       const char* arm_name = a == 0 ? "left" : "right";
       nlohmann::json ja;
-      for (int j = 0; j < 3; ++j) {
-        const vision::TrackedJoint& t = jointOf(arm, j);
+      for (size_t j = 0; j < 3; ++j) {
+        const vision::TrackedJoint& t = arm.joint(j);
         const bool ok = t.state == JointState::Tracked;
         result.lost_joints += ok ? 0 : 1;
         char angle[32] = "";

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "appliance/vision/tracking.hpp"
+#include "common/scan/manifest.hpp"
 
 namespace bodybooth::motion {
 
@@ -42,9 +43,12 @@ struct TrackResult {
   int lost_joints = 0;  // joint × frame entries reported lost
 };
 
-// The front view's shoulders, arm lengths, neck joint and head top of a scan package; throws
-// TrackError naming the scan and what it lacks.
-vision::TrackingModel trackingModel(const std::filesystem::path& scan_dir);
+// A scan package's manifest; throws TrackError naming the file and the problem.
+scan::Manifest readScan(const std::filesystem::path& scan_dir);
+// The front view's shoulders, arm lengths, neck joint and head top of a scan; throws
+// TrackError naming the scan (`scan_dir`) and what it lacks.
+vision::TrackingModel trackingModel(const scan::Manifest& manifest,
+                                    const std::filesystem::path& scan_dir);
 
 // Throws TrackError naming the file and the problem (unreadable video, background of
 // another aspect ratio, a scan without the needed joints); a frame without a subject is

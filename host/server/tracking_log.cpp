@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "appliance/vision/tracking.hpp"
 #include "common/scan/scan_dir.hpp"
 
 namespace bodybooth::server {
@@ -53,7 +54,6 @@ TrackingLog::~TrackingLog() {
 
 void TrackingLog::add(const wire::v1::TrackedFrame& frame) {
   static const std::array<const char*, 2> kArms = {"left", "right"};
-  static const std::array<const char*, 3> kJoints = {"shoulder", "elbow", "wrist"};
   if (frame.joints_size() != 6)
     throw std::invalid_argument("tracked frame " + std::to_string(frame.index()) + ": " +
                                 std::to_string(frame.joints_size()) + " joints, not 6");
@@ -62,11 +62,11 @@ void TrackingLog::add(const wire::v1::TrackedFrame& frame) {
   for (int i = 0; i < 6; ++i) {
     const auto& j = frame.joints(i);
     if (j.arm() != kArms[static_cast<size_t>(i / 3)] ||
-        j.joint() != kJoints[static_cast<size_t>(i % 3)])
+        j.joint() != vision::kJointNames[static_cast<size_t>(i % 3)])
       throw std::invalid_argument("tracked frame " + std::to_string(frame.index()) + ": joint " +
                                   std::to_string(i) + " is " + j.arm() + " " + j.joint() +
                                   ", not " + kArms[static_cast<size_t>(i / 3)] + " " +
-                                  kJoints[static_cast<size_t>(i % 3)]);
+                                  vision::kJointNames[static_cast<size_t>(i % 3)]);
     if (j.tracked() && !std::isfinite(j.angle_deg()))
       throw std::invalid_argument("tracked frame " + std::to_string(frame.index()) + ": " +
                                   j.arm() + " " + j.joint() + ": the angle is not a number");
