@@ -63,21 +63,17 @@ add_executable(appliance_hil_test hil/hil_test.cpp)
 target_link_libraries(appliance_hil_test PRIVATE bodybooth_gpio bodybooth_camera_libcamera
                                                  GTest::gtest_main bodybooth_warnings)
 
+# The portable plate kernel (what arm64 and x86-64 CPUs without AVX2 run) is fast only if
+# GCC vectorises it: the build's own compiler is asked, so a cross build checks the arm64
+# loop. Sanitizer builds instrument the loop and are left out.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT BODYBOOTH_SANITIZERS)
+  add_test(NAME build.segmentation_kernel_vectorises
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kernel_vectorises.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR}/appliance/vision/plate_kernel.cpp classifyRowPortable)
+endif()
+
 # Scripted tests start the programs themselves: on the build machine only.
 if(NOT CMAKE_CROSSCOMPILING)
-  # The plate segmentation kernel's speed rests on GCC vectorising it (AVX2 on x86-64);
-  # sanitizer builds instrument the loop and are left out.
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT BODYBOOTH_SANITIZERS)
-    if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-      set(bodybooth_vector_report "loop vectorized using 32 byte vectors")
-    else()
-      set(bodybooth_vector_report "loop vectorized")
-    endif()
-    add_test(NAME build.segmentation_kernel_vectorises
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/kernel_vectorises.sh ${PROJECT_BINARY_DIR}
-                     ${PROJECT_SOURCE_DIR}/appliance/vision/segmentation.cpp classifyRowPlate
-                     ${bodybooth_vector_report})
-  endif()
   add_test(NAME cli.bodyboothd_sample
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bodyboothd_sample.sh $<TARGET_FILE:bodyboothd>
                    ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd)

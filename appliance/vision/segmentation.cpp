@@ -1,5 +1,6 @@
 #include "appliance/vision/segmentation.hpp"
 
+#include "appliance/vision/plate_kernel.hpp"
 #include "appliance/vision/silhouette.hpp"
 
 #include <algorithm>
@@ -8,14 +9,6 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
-
-// The per-pixel loops vectorise (with -fno-trapping-math, set for this file); on x86-64 the
-// plate loop is also built for AVX2 and picked at run time.
-#if defined(__x86_64__)
-#define BODYBOOTH_SIMD_CLONES __attribute__((target_clones("avx2", "sse4.1", "default")))
-#else
-#define BODYBOOTH_SIMD_CLONES
-#endif
 
 namespace bodybooth::vision {
 namespace {
@@ -57,15 +50,7 @@ cv::Vec3f medianColour(const cv::Mat& bgr) {
   return norm > 0.f ? c / norm : cv::Vec3f(1.f, 0.f, 0.f);
 }
 
-// The booth-shadow discount needs a direction towards the booth colour that is not the
-// expected colour itself: on the curtain (E ∥ booth colour) that direction is noise, and
-// discounting along it would hide a dark subject. Below 15° between E and the booth colour
-// there is no discount.
-constexpr float kMinBoothSin2 = 0.067f;  // sin²(15°)
-// A plate pixel darker than this (|E| in DN, squared) has no usable chromaticity or
-// brightness ratio (sensor noise alone moves α anywhere); there the distance |F − E| is
-// compared with the chromaticity threshold, which is what CD tends to as E → 0.
-constexpr float kDarkPlate2 = 20.f * 20.f;
+using detail::kMinBoothSin2;
 
 // The classification of one pixel from (possibly σ-scaled) colours. Returns the squared
 // chromaticity distortion after the booth discount through cd2 and α through alpha.
@@ -93,45 +78,6 @@ inline Classified classify(float f0, float f1, float f2, float e0, float e1, flo
                          static_cast<float>(uu >= kMinBoothSin2);
   const float cd2_booth = std::max(cd2 - discount * ru * ru / uu, 0.f);
   return {alpha, cd2, cd2_booth};
-}
-
-// The plate form of classify() without a division: every test is multiplied through by E·E
-// (and by the booth direction's squared length), which are positive. Same decisions as
-// classify() up to float rounding.
-BODYBOOTH_SIMD_CLONES void classifyRowPlate(const uint8_t* __restrict f,
-                                            const uint8_t* __restrict e, uint8_t* __restrict out,
-                                            int n, cv::Vec3f booth, float alpha_low,
-                                            float alpha_high, float t2, float shadow) {
-  const float b0 = booth[0];
-  const float b1 = booth[1];
-  const float b2 = booth[2];
-  for (int i = 0; i < n; ++i) {
-    const float f0 = f[3 * i];
-    const float f1 = f[3 * i + 1];
-    const float f2 = f[3 * i + 2];
-    const float e0 = e[3 * i];
-    const float e1 = e[3 * i + 1];
-    const float e2 = e[3 * i + 2];
-    const float ee = std::max(e0 * e0 + e1 * e1 + e2 * e2, 1e-3f);
-    const float fe = f0 * e0 + f1 * e1 + f2 * e2;
-    const float ff = f0 * f0 + f1 * f1 + f2 * f2;
-    const float eb = e0 * b0 + e1 * b1 + e2 * b2;
-    const float fb = f0 * b0 + f1 * b1 + f2 * b2;
-    const float cd2_ee = std::max(ff * ee - fe * fe, 0.f);   // CD² · E·E
-    const float ru_ee = fb * ee - fe * eb;                   // (r·u) · E·E
-    const float uu_ee = std::max(ee - eb * eb, 1e-6f * ee);  // |u|² · E·E
-    const float discount = shadow * static_cast<float>(ru_ee > 0.f) *
-                           static_cast<float>(fe < ee) *  // α < 1
-                           static_cast<float>(uu_ee >= kMinBoothSin2 * ee);
-    const bool chroma = (cd2_ee - t2 * ee) * uu_ee > discount * ru_ee * ru_ee;
-    // The two decisions as 0/1 floats and the dark-plate choice between them as a float
-    // select: GCC 12 vectorises that, but not a select between two boolean masks (which
-    // had made this loop scalar, 6× slower).
-    const float lit = static_cast<float>(chroma | (fe < alpha_low * ee) | (fe > alpha_high * ee));
-    const float far = static_cast<float>(ff - 2.f * fe + ee > t2);  // |F − E|² > T²
-    const float subject = ee < kDarkPlate2 ? far : lit;
-    out[i] = static_cast<uint8_t>(255.f * subject);
-  }
 }
 
 // Statistical model: per pixel [μ0 μ1 μ2 s0 s1 s2 1/b pad] with s_c = 1/σ_c.
@@ -283,6 +229,18 @@ Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
 }
 
 namespace {
+detail::PlateThresholds plateThresholds(const BackgroundModel& model,
+                                        const SegmentationOptions& options) {
+  detail::PlateThresholds t;
+  for (int c = 0; c < 3; ++c)
+    t.booth[c] = model.boothColour()[c];
+  t.alpha_low = options.alpha_low;
+  t.alpha_high = options.alpha_high;
+  t.chroma2 = options.chroma_threshold * options.chroma_threshold;
+  t.shadow = options.booth_shadow;
+  return t;
+}
+
 void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr) {
   requireBgr(frame_bgr, "frame");
   if (frame_bgr.size() != model.size()) {
@@ -315,6 +273,7 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
   const cv::Mat filtered = prefilter(frame_bgr(roi), options.prefilter_px);
   const float t2 = options.chroma_threshold * options.chroma_threshold;
   const float shadow = options.booth_shadow ? 1.f : 0.f;
+  const detail::PlateThresholds thresholds = plateThresholds(model, options);
   for (int y = 0; y < roi.height; ++y) {
     uint8_t* out = mask.ptr<uint8_t>(roi.y + y) + roi.x;
     if (model.statistical()) {
@@ -322,9 +281,9 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
           filtered.ptr<uint8_t>(y), model.statistics().ptr<float>(roi.y + y) + 8 * roi.x, out,
           roi.width, model.boothColour(), options.alpha_low, options.alpha_high, t2, shadow);
     } else {
-      classifyRowPlate(filtered.ptr<uint8_t>(y),
-                       model.filtered().ptr<uint8_t>(roi.y + y) + 3 * roi.x, out, roi.width,
-                       model.boothColour(), options.alpha_low, options.alpha_high, t2, shadow);
+      detail::classifyPlateRow(filtered.ptr<uint8_t>(y),
+                               model.filtered().ptr<uint8_t>(roi.y + y) + 3 * roi.x, out, roi.width,
+                               thresholds);
     }
   }
 }
@@ -342,11 +301,10 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
   cv::Mat coarse;
   cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_LINEAR);
   cv::Mat coarse_mask(coarse.size(), CV_8UC1);
-  const float t2 = options.chroma_threshold * options.chroma_threshold;
+  const detail::PlateThresholds thresholds = plateThresholds(model, options);
   for (int y = 0; y < coarse.rows; ++y) {
-    classifyRowPlate(coarse.ptr<uint8_t>(y), model.coarse().ptr<uint8_t>(y),
-                     coarse_mask.ptr<uint8_t>(y), coarse.cols, model.boothColour(),
-                     options.alpha_low, options.alpha_high, t2, options.booth_shadow ? 1.f : 0.f);
+    detail::classifyPlateRow(coarse.ptr<uint8_t>(y), model.coarse().ptr<uint8_t>(y),
+                             coarse_mask.ptr<uint8_t>(y), coarse.cols, thresholds);
   }
   if (changed_fraction)
     *changed_fraction = static_cast<double>(cv::countNonZero(coarse_mask)) /

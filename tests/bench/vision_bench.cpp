@@ -11,6 +11,7 @@
 #include <opencv2/video/background_segm.hpp>
 
 #include "appliance/vision/joints.hpp"
+#include "appliance/vision/plate_kernel.hpp"
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "appliance/vision/skeleton.hpp"
@@ -79,6 +80,40 @@ void BM_Segmentation(benchmark::State& state) {
     segment(model, f.tpose, o, mask, in_region ? findSubjectRegion(model, f.tpose, o) : whole);
     benchmark::DoNotOptimize(mask.data);
   }
+  state.SetLabel(std::string("kernel ") + bodybooth::vision::detail::plateKernels().front().name);
+  state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
+}
+
+// Each plate kernel this CPU runs, on its own over the whole frame (no pre-filter): the
+// hand-vectorised ones and the portable loop (arm64's; on x86-64 built for SSE4.1).
+void BM_PlateKernel(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  const auto& kernels = bodybooth::vision::detail::plateKernels();
+  const size_t index = static_cast<size_t>(state.range(1));
+  if (index >= kernels.size()) {
+    state.SkipWithError("this CPU has fewer kernels");
+    return;
+  }
+  const auto& k = kernels[index];
+  SegmentationOptions o;
+  o.prefilter_px = 1;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, o);
+  bodybooth::vision::detail::PlateThresholds t;
+  for (int c = 0; c < 3; ++c)
+    t.booth[c] = model.boothColour()[c];
+  t.chroma2 = o.chroma_threshold * o.chroma_threshold;
+  cv::Mat mask(f.tpose.size(), CV_8UC1);
+  for (auto _ : state) {
+    for (int y = 0; y < f.tpose.rows; ++y) {
+      const uint8_t* frame = f.tpose.ptr<uint8_t>(y);
+      const uint8_t* plate = model.filtered().ptr<uint8_t>(y);
+      uint8_t* out = mask.ptr<uint8_t>(y);
+      const int done = k.kernel(frame, plate, out, f.tpose.cols, t);
+      kernels.back().kernel(frame + 3 * done, plate + 3 * done, out + done, f.tpose.cols - done, t);
+    }
+    benchmark::DoNotOptimize(mask.data);
+  }
+  state.SetLabel(k.name);
   state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
 }
 
@@ -169,6 +204,10 @@ BENCHMARK(BM_MemcpyFloor)->Apply(sizes);
 BENCHMARK(BM_Segmentation)
     ->ArgsProduct({{1280, 1920}, {1, 3}, {0, 1}})
     ->ArgNames({"width", "prefilter", "in_region"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlateKernel)
+    ->ArgsProduct({{1280, 1920}, {0, 1, 2}})
+    ->ArgNames({"width", "kernel"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Mog2)->Apply(sizes);
 BENCHMARK(BM_Silhouette)->Apply(sizes);

@@ -1,4 +1,5 @@
 #include "appliance/vision/segmentation.hpp"
+#include "appliance/vision/plate_kernel.hpp"
 
 #include <gtest/gtest.h>
 
@@ -135,49 +136,133 @@ TEST(SegmentationTest, ABlackPlateIsDecidedByColourDistanceNotByNoise) {
   EXPECT_EQ(cv::countNonZero(mask(cv::Rect(40, 0, 24, 8))), 24 * 8);
 }
 
-TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
-  std::mt19937 rng(21);
-  cv::Mat plate(64, 256, CV_8UC3);
-  cv::Mat frame(64, 256, CV_8UC3);
-  cv::randu(plate, 0, 256);
-  cv::randu(frame, 0, 256);
-  // Half the frame is the plate with small changes, so both outcomes are common.
-  for (int y = 0; y < 32; ++y) {
-    for (int x = 0; x < 256; ++x) {
-      const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
-      frame.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uint8_t>(e[0] * 0.8 + rng() % 9),
-                                            cv::saturate_cast<uint8_t>(e[1] * 0.8 + rng() % 9),
-                                            cv::saturate_cast<uint8_t>(e[2] * 0.8 + rng() % 9));
+// A plate and a frame of random colours; in the top half the frame is the plate with small
+// changes, so both outcomes are common, and the rows are long enough for every kernel's steps
+// and an odd tail. Rows 16–31 of the plate are shades of `booth` (a booth curtain), where the
+// booth-shadow discount does not apply, and rows 0–7 are nearly black (the colour distance
+// decides).
+struct RandomScene {
+  cv::Mat plate;
+  cv::Mat frame;
+};
+RandomScene randomScene(unsigned seed, cv::Scalar darken, const cv::Vec3f& booth) {
+  std::mt19937 rng(seed);
+  RandomScene s{cv::Mat(64, 253, CV_8UC3), cv::Mat(64, 253, CV_8UC3)};
+  cv::theRNG().state = seed;
+  cv::randu(s.plate, 0, 256);
+  cv::randu(s.frame, 0, 256);
+  s.plate.rowRange(0, 8) *= 0.1;
+  for (int y = 16; y < 32; ++y) {
+    for (int x = 0; x < s.plate.cols; ++x) {
+      const float shade = 60.f + static_cast<float>(rng() % 180);
+      cv::Vec3b& e = s.plate.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c)
+        e[c] = cv::saturate_cast<uint8_t>(shade * booth[c] + static_cast<float>(rng() % 5));
     }
   }
-  SegmentationOptions o;
-  o.prefilter_px = 1;
-  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
-  cv::Mat mask;
-  segment(model, frame, o, mask);
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < s.plate.cols; ++x) {
+      const cv::Vec3b e = s.plate.at<cv::Vec3b>(y, x);
+      cv::Vec3b& f = s.frame.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c)
+        f[c] = cv::saturate_cast<uint8_t>(e[c] * darken[c] + rng() % 9);
+    }
+  }
+  return s;
+}
+
+// Pixels where `mask` differs from the reference per-pixel classification (distortion()),
+// leaving out those within float rounding of a threshold; and how many are subject.
+struct Agreement {
   int disagreements = 0;
   int subjects = 0;
-  for (int y = 0; y < 64; ++y) {
-    for (int x = 0; x < 256; ++x) {
-      const Distortion d =
-          distortion(frame.at<cv::Vec3b>(y, x), plate.at<cv::Vec3b>(y, x), model.boothColour());
-      const bool near = std::abs(d.cd_booth - o.chroma_threshold) < 0.05f ||
+};
+Agreement compareWithReference(const RandomScene& s, const cv::Mat& mask,
+                               const SegmentationOptions& o, const cv::Vec3f& booth) {
+  Agreement a;
+  for (int y = 0; y < s.plate.rows; ++y) {
+    for (int x = 0; x < s.plate.cols; ++x) {
+      const cv::Vec3b fb = s.frame.at<cv::Vec3b>(y, x);
+      const cv::Vec3b eb = s.plate.at<cv::Vec3b>(y, x);
+      const Distortion d = distortion(fb, eb, booth);
+      const float cd = o.booth_shadow ? d.cd_booth : d.cd;
+      const bool near = std::abs(cd - o.chroma_threshold) < 0.05f ||
                         std::abs(d.alpha - o.alpha_low) < 1e-4f ||
                         std::abs(d.alpha - o.alpha_high) < 1e-4f;
-      const cv::Vec3f e = plate.at<cv::Vec3b>(y, x), f = frame.at<cv::Vec3b>(y, x);
+      const cv::Vec3f e = eb;
+      const cv::Vec3f f = fb;
       // A plate pixel darker than 20 DN: the colour distance alone decides.
       const bool expected =
           e.dot(e) < 400.f
               ? cv::norm(f - e) > static_cast<double>(o.chroma_threshold)
-              : d.cd_booth > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
-      subjects += expected;
+              : cd > o.chroma_threshold || d.alpha < o.alpha_low || d.alpha > o.alpha_high;
+      a.subjects += expected;
       if (!near && expected != (mask.at<uint8_t>(y, x) != 0))
-        ++disagreements;
+        ++a.disagreements;
     }
   }
-  EXPECT_EQ(disagreements, 0);
-  EXPECT_GT(subjects, 64 * 256 / 4);
-  EXPECT_LT(subjects, 64 * 256 * 3 / 4);
+  return a;
+}
+
+TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
+  const RandomScene s = randomScene(21, cv::Scalar(0.8, 0.8, 0.8), cv::Vec3f(0.8f, 0.5f, 0.3f));
+  SegmentationOptions o;
+  o.prefilter_px = 1;
+  const BackgroundModel model = BackgroundModel::fromPlate(s.plate, o);
+  cv::Mat mask;
+  segment(model, s.frame, o, mask);
+  const Agreement a = compareWithReference(s, mask, o, model.boothColour());
+  EXPECT_EQ(a.disagreements, 0);
+  EXPECT_GT(a.subjects, static_cast<int>(s.plate.total() / 4));
+  EXPECT_LT(a.subjects, static_cast<int>(s.plate.total() * 3 / 4));
+}
+
+// Every kernel this CPU runs (the hand-vectorised ones and the portable loop), each on its
+// own, with and without the booth-shadow discount, on scenes whose darkening moves colours
+// towards the booth colour (so the discount is decided) or away from it.
+TEST(SegmentationTest, EveryPlateKernelAgreesWithPerPixelClassification) {
+  const cv::Vec3f booth = cv::normalize(cv::Vec3f(200.f, 90.f, 40.f));
+  std::vector<std::string> names;
+  for (const detail::NamedPlateKernel& k : detail::plateKernels()) {
+    names.emplace_back(k.name);
+    for (const cv::Scalar& darken : {cv::Scalar(0.8, 0.6, 0.5), cv::Scalar(0.5, 0.7, 0.9)}) {
+      for (const bool shadow : {true, false}) {
+        const RandomScene s = randomScene(7, darken, booth);
+        SegmentationOptions o;
+        o.booth_shadow = shadow;
+        detail::PlateThresholds t;
+        for (int c = 0; c < 3; ++c)
+          t.booth[c] = booth[c];
+        t.alpha_low = o.alpha_low;
+        t.alpha_high = o.alpha_high;
+        t.chroma2 = o.chroma_threshold * o.chroma_threshold;
+        t.shadow = shadow;
+        cv::Mat mask(s.plate.size(), CV_8UC1, cv::Scalar(7));
+        for (int y = 0; y < s.plate.rows; ++y) {
+          const int n = s.plate.cols - y % 5;  // rows of several lengths, so several tails
+          const int done = k.kernel(s.frame.ptr<uint8_t>(y), s.plate.ptr<uint8_t>(y),
+                                    mask.ptr<uint8_t>(y), n, t);
+          ASSERT_GE(done, 0);
+          ASSERT_LE(done, n);
+          // The rest of the row is the portable kernel's (the last in the list).
+          detail::plateKernels().back().kernel(s.frame.ptr<uint8_t>(y) + 3 * done,
+                                               s.plate.ptr<uint8_t>(y) + 3 * done,
+                                               mask.ptr<uint8_t>(y) + done, n - done, t);
+          // A kernel writes no further than it was asked to.
+          for (int x = n; x < s.plate.cols; ++x)
+            ASSERT_EQ(mask.at<uint8_t>(y, x), 7) << k.name << " wrote past the row end";
+          // The cut-off end of the row, so that the whole scene can be compared.
+          detail::plateKernels().back().kernel(s.frame.ptr<uint8_t>(y) + 3 * n,
+                                               s.plate.ptr<uint8_t>(y) + 3 * n,
+                                               mask.ptr<uint8_t>(y) + n, s.plate.cols - n, t);
+        }
+        const Agreement a = compareWithReference(s, mask, o, booth);
+        EXPECT_EQ(a.disagreements, 0)
+            << k.name << (shadow ? " with" : " without") << " the booth-shadow discount";
+      }
+    }
+  }
+  EXPECT_EQ(names.back(), "portable");
 }
 
 }  // namespace
