@@ -294,6 +294,20 @@ std::optional<std::pair<geom::Vec2, geom::Vec2>> fitAxis(const std::vector<cv::P
   return std::pair{p, p + geom::Vec2(f[0], f[1])};
 }
 
+// The index reached by walking `chain` from `from` in steps of `step` (±1) until the path
+// length walked is at least `length` (px), or the chain's end. Chain points are not evenly
+// spaced (the modified chain code bridges gaps), so margins along it are path lengths.
+int walkAlong(const std::vector<cv::Point>& chain, int from, int step, double length) {
+  int i = from;
+  double walked = 0.0;
+  while (walked < length && i + step >= 0 && i + step < static_cast<int>(chain.size())) {
+    walked +=
+        norm(cv::Point2d(chain[static_cast<size_t>(i + step)] - chain[static_cast<size_t>(i)]));
+    i += step;
+  }
+  return i;
+}
+
 // The boundary above the cut line and its corners, recorded in `out` for the overlay.
 Contour boundaryWithCorners(const cv::Mat& mask, const cv::Rect& box, double h,
                             const JointOptions& o, ViewAnalysis& out) {
@@ -616,10 +630,14 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       // axes of the two straight segments meet (2D line intersection, 2.1.12–13). The wrist
       // stays at its corner: beyond it the hand's skeleton branches into the fingers, so there
       // is no straight axis to intersect.
-      const int margin = static_cast<int>(std::lround(skeleton_corners.t_arm));
-      const auto upper =
-          fitAxis(chain, elbow->index + margin, static_cast<int>(chain.size()) - 1 - margin);
-      const auto fore = fitAxis(chain, wrist->index + margin, elbow->index - margin);
+      // The chain runs from the hand to the shoulder; each axis is fitted to its segment
+      // without T_arm of path at either end (the bends).
+      const double margin = skeleton_corners.t_arm;
+      const int last = static_cast<int>(chain.size()) - 1;
+      const auto upper = fitAxis(chain, walkAlong(chain, elbow->index, 1, margin),
+                                 walkAlong(chain, last, -1, margin));
+      const auto fore = fitAxis(chain, walkAlong(chain, wrist->index, 1, margin),
+                                walkAlong(chain, elbow->index, -1, margin));
       if (upper && fore) {
         if (const auto x =
                 geom::intersectLines(upper->first, upper->second, fore->first, fore->second)) {

@@ -19,15 +19,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path writeFile(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / (std::to_string(::getpid()) + "-" + name);
-  std::ofstream(p) << text;
-  return p;
-}
+// An angle file in the temporary directory for one test, removed after it.
+class AngleFile {
+ public:
+  explicit AngleFile(const std::string& text)
+      : path_(fs::temp_directory_path() /
+              ("bodybooth-angles-" + std::to_string(::getpid()) + "-" +
+               ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".csv")) {
+    std::ofstream(path_) << text;
+  }
+  AngleFile(const AngleFile&) = delete;
+  AngleFile& operator=(const AngleFile&) = delete;
+  ~AngleFile() { fs::remove(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
 
 std::string error(const std::string& text) {
   try {
-    readAngles(writeFile("angles.csv", text));
+    readAngles(AngleFile(text).path());
   } catch (const AnimateError& e) {
     return e.what();
   }
@@ -35,12 +47,12 @@ std::string error(const std::string& text) {
 }
 
 TEST(AngleFileTest, ReadsTrackedAndLost) {
-  const auto frames = readAngles(writeFile("ok.csv",
-                                           "frame,arm,joint,angle_deg,state\n"
+  const auto frames = readAngles(AngleFile("frame,arm,joint,angle_deg,state\n"
                                            "f0,left,shoulder,-60.5,tracked\n"
                                            "f0,left,elbow,,lost\n"
                                            "f0,right,wrist,nan,tracked\n"
-                                           "f1,right,elbow,12,tracked\n"));
+                                           "f1,right,elbow,12,tracked\n")
+                                     .path());
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_DOUBLE_EQ(*frames[0].deg[0][0], -60.5);
   EXPECT_FALSE(frames[0].deg[0][1]);
