@@ -8,8 +8,8 @@
 //   CD²·E·E = |D|²|E|² − (D·E)²  (= |F×E|², without the cancellation of |F|²|E|² − (F·E)²);
 //   α < lo ⇔ D·E < (lo − 1) E·E, and likewise for hi;
 // and the booth-shadow terms in float (the discount can cancel nearly all of a large CD, so
-// the booth colour is not rounded) only for the few pixels that can be discounted: darker than
-// the plate, failing on chromaticity, on a plate colour away from the booth colour.
+// the booth colour is not rounded), the discount itself only in steps with a plate colour away
+// from the booth colour (the floor, not the curtain): elsewhere it never applies.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +23,7 @@ template <class V>
 struct Constants {
   using I = typename V::I;
   using F = typename V::F;
+
   explicit Constants(const PlateThresholds& t)
       : low_words(V::set1i(0x00ff00ff)),
         low_byte(V::set1i(0xff)),
