@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace bodybooth::config {
 
@@ -26,14 +27,33 @@ void YamlReader::fail(const std::string& what) const {
   throw ConfigError(origin_ + ": " + what);
 }
 
-void YamlReader::only(const YAML::Node& map, const std::string& where,
-                      const std::set<std::string>& keys) const {
-  if (!map.IsMap())
-    fail(map, (where.empty() ? "the file" : where) + " must be a mapping");
-  for (const auto& kv : map) {
+void Section::port(const std::string& key, uint16_t& out, bool allow_any) {
+  int v = out;
+  get(key, v);
+  if (v < (allow_any ? 0 : 1) || v > 65535)
+    fail(key, path(key) + " " + std::to_string(v) + " is not a TCP port");
+  out = static_cast<uint16_t>(v);
+}
+
+YAML::Node Section::take(const std::string& key) {
+  taken_.insert(key);
+  return std::as_const(map_)[key];  // the const lookup adds no key to the mapping
+}
+
+std::string Section::path(const std::string& key) const {
+  return where_.empty() ? key : where_ + "." + key;
+}
+
+void Section::fail(const std::string& key, const std::string& what) const {
+  const YAML::Node n = key.empty() ? YAML::Node() : map_[key];
+  reader_.fail(n && n.Mark().line >= 0 ? n : map_, what);
+}
+
+void Section::rejectUnread() const {
+  for (const auto& kv : map_) {
     const std::string key = kv.first.as<std::string>();
-    if (!keys.contains(key))
-      fail(kv.first, "unknown key \"" + where + (where.empty() ? "" : ".") + key + "\"");
+    if (!taken_.contains(key))
+      reader_.fail(kv.first, "unknown key \"" + path(key) + "\"");
   }
 }
 

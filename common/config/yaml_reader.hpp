@@ -19,6 +19,51 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class YamlReader;
+
+// The keys of one mapping, read strictly. Every key a read takes is known; the mapping's
+// other keys are rejected after the reads (YamlReader::section), so the list of keys is
+// the code that reads them.
+class Section {
+ public:
+  // Sets `out` from the key's value when the key is present.
+  template <typename T>
+  void get(const std::string& key, T& out) {
+    const YAML::Node n = take(key);
+    if (!n)
+      return;
+    try {
+      out = n.as<T>();
+    } catch (const YAML::Exception&) {
+      fail(key, path(key) + ": \"" + YAML::Dump(n) + "\" is not a valid value");
+    }
+  }
+  void millis(const std::string& key, std::chrono::milliseconds& out) {
+    long v = out.count();
+    get(key, v);
+    out = std::chrono::milliseconds(v);
+  }
+  // A TCP port (0 only when `allow_any`: any free port).
+  void port(const std::string& key, uint16_t& out, bool allow_any);
+  // The key's node (undefined when absent), taken as known: for a value read another way.
+  YAML::Node take(const std::string& key);
+  // The dotted name of a key ("scan.countdown_ms").
+  std::string path(const std::string& key) const;
+  // Fails at the key's line (the mapping's when the key is absent or empty).
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+ private:
+  friend class YamlReader;
+  Section(const YamlReader& reader, const YAML::Node& map, std::string where)
+      : reader_(reader), map_(map), where_(std::move(where)) {}
+  void rejectUnread() const;
+
+  const YamlReader& reader_;
+  YAML::Node map_;
+  std::string where_;
+  std::set<std::string> taken_;
+};
+
 class YamlReader {
  public:
   explicit YamlReader(std::string origin) : origin_(std::move(origin)) {}
@@ -29,45 +74,15 @@ class YamlReader {
   [[noreturn]] void fail(const YAML::Node& at, const std::string& what) const;
   [[noreturn]] void fail(const std::string& what) const;
 
-  // Rejects keys the mapping does not know; `where` is its dotted path ("" at the root).
-  void only(const YAML::Node& map, const std::string& where,
-            const std::set<std::string>& keys) const;
-
-  // Sets `out` from map[key] when the key is present; `path` is its dotted name.
-  template <typename T>
-  void get(const YAML::Node& map, const std::string& key, const std::string& path, T& out) const {
-    const YAML::Node n = map[key];
-    if (!n)
-      return;
-    try {
-      out = n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(n, path + ": \"" + YAML::Dump(n) + "\" is not a valid value");
-    }
-  }
-
-  void millis(const YAML::Node& map, const std::string& key, const std::string& path,
-              std::chrono::milliseconds& out) const {
-    long v = out.count();
-    get(map, key, path, v);
-    out = std::chrono::milliseconds(v);
-  }
-
-  // A TCP port (0 only when `allow_any`: any free port).
-  void port(const YAML::Node& map, const std::string& key, const std::string& path, uint16_t& out,
-            bool allow_any) const {
-    int v = out;
-    get(map, key, path, v);
-    if (v < (allow_any ? 0 : 1) || v > 65535)
-      fail(map[key], path + " " + std::to_string(v) + " is not a TCP port");
-    out = static_cast<uint16_t>(v);
-  }
-
-  // A setter for the keys of one section: field("alpha_low", out) reads section.alpha_low.
-  auto fields(const YAML::Node& section, const std::string& name) const {
-    return [this, section, name](const char* key, auto& out) {
-      get(section, key, name + "." + key, out);
-    };
+  // Reads the mapping `map` (dotted name `where`, "" at the root) with read(Section&), then
+  // rejects every key the reads did not take.
+  template <typename Read>
+  void section(const YAML::Node& map, const std::string& where, Read&& read) const {
+    if (!map.IsMap())
+      fail(map, (where.empty() ? "the file" : where) + " must be a mapping");
+    Section s(*this, map, where);
+    read(s);
+    s.rejectUnread();
   }
 
   const std::string& origin() const { return origin_; }

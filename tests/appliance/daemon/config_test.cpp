@@ -44,6 +44,14 @@ TEST(DaemonConfigTest, MistakesAreNamedWithTheirLine) {
   EXPECT_EQ(error("spool_dir: /s\nspoool: 1\n"), "booth.yaml:2: unknown key \"spoool\"");
   EXPECT_EQ(error("spool_dir: /s\nscan:\n  countdwn_ms: 5\n"),
             "booth.yaml:3: unknown key \"scan.countdwn_ms\"");
+  // The known keys are the ones read: a section's typo is named after its reads ran.
+  EXPECT_EQ(error("spool_dir: /s\nsegmentation:\n  alpha_low: 0.4\n  alpha_lo: 0.4\n"),
+            "booth.yaml:4: unknown key \"segmentation.alpha_lo\"");
+  EXPECT_EQ(error("spool_dir: /s\nsilhouette: {cut_row: ~, cut_rows: 3}\n"),
+            "booth.yaml:2: unknown key \"silhouette.cut_rows\"");
+  EXPECT_EQ(error("spool_dir: /s\ngpio: {backend: script, led_redy: 3}\n"),
+            "booth.yaml:2: unknown key \"gpio.led_redy\"");
+  EXPECT_EQ(error("spool_dir: /s\nscan: 5\n"), "booth.yaml:2: scan must be a mapping");
   EXPECT_EQ(error("spool_dir: /s\nscan: {max_retries: many}\n"),
             "booth.yaml:2: scan.max_retries: \"many\" is not a valid value");
   EXPECT_NE(error("spool_dir: /s\nscan: {max_retries: -1}\n").find("max_retries must be in"),
