@@ -53,11 +53,13 @@ TEST(SegmentationTest, PlateSegmentationFindsAPlantedSubject) {
   std::mt19937 rng(11);
   std::normal_distribution<float> noise(0.f, 2.f);
   cv::Mat plate(120, 160, CV_8UC3);
-  plate.forEach<cv::Vec3b>([&](cv::Vec3b& p, const int*) {
-    p = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
-                  cv::saturate_cast<uint8_t>(70 + noise(rng)),
-                  cv::saturate_cast<uint8_t>(35 + noise(rng)));
-  });
+  // A plain loop: cv::Mat::forEach runs in parallel, and one generator shared by its threads
+  // is a data race (and a plate that differs from run to run).
+  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
+    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(70 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(35 + noise(rng)));
+  }
   cv::Mat frame = plate.clone();
   frame(cv::Rect(40, 30, 50, 60)).setTo(cv::Vec3b(190, 200, 210));  // a white shirt
   frame(cv::Rect(100, 30, 20, 60)) *= 0.7;                          // a shadow
