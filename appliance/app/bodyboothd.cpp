@@ -24,6 +24,7 @@
 #include "appliance/daemon/tracking.hpp"
 #include "appliance/gpio/gpiod_lines.hpp"
 #include "appliance/uplink/uplink.hpp"
+#include "appliance/vision/segmentation.hpp"
 #include "common/log/log.hpp"
 #include "common/sys/memory.hpp"
 
@@ -195,7 +196,8 @@ class Daemon {
                         << b_.config.session.spool_dir.string()
                         << (b_.config.uplink ? ", uplink to " + b_.config.uplink->host + ":" +
                                                    std::to_string(b_.config.uplink->port)
-                                             : ", no uplink (scans stay in the spool)");
+                                             : ", no uplink (scans stay in the spool)")
+                        << ", segmentation kernel " << vision::plateKernelName();
     publish("idle");
     while (!g_stop) {
       if (g_reload.exchange(false))

@@ -252,6 +252,10 @@ void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr) {
 }
 }  // namespace
 
+const char* plateKernelName() {
+  return detail::plateKernels().front().name;
+}
+
 void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
              const SegmentationOptions& options, cv::Mat& mask) {
   segment(model, frame_bgr, options, mask, cv::Rect(cv::Point(0, 0), frame_bgr.size()));

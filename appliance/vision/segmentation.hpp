@@ -91,6 +91,9 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
 cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
                            const SegmentationOptions& options, double* changed_fraction = nullptr);
 
+// The plate kernel segment() runs on this CPU: "avx512", "avx2" or "portable" (for logs).
+const char* plateKernelName();
+
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
 // `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the
 // colour of the nearest interior pixel. Works only in a band around the boundary.

@@ -80,7 +80,7 @@ void BM_Segmentation(benchmark::State& state) {
     segment(model, f.tpose, o, mask, in_region ? findSubjectRegion(model, f.tpose, o) : whole);
     benchmark::DoNotOptimize(mask.data);
   }
-  state.SetLabel(std::string("kernel ") + bodybooth::vision::detail::plateKernels().front().name);
+  state.SetLabel(std::string("kernel ") + plateKernelName());
   state.SetBytesProcessed(state.iterations() * f.tpose.total() * f.tpose.elemSize());
 }
 
