@@ -23,7 +23,9 @@ FrameSource::FrameSource(const fs::path& path) {
   }
   if (!fs::exists(path))
     throw FrameSourceError(path.string() + ": no such video file or frame directory");
-  video_.open(path.string());
+  // FFmpeg reads video files. Left to choose, OpenCV also tries GStreamer, which for a file
+  // it cannot play prints an internal exception on stderr (and leaks in its plugins).
+  video_.open(path.string(), cv::CAP_FFMPEG);
   if (!video_.isOpened())
     throw FrameSourceError(path.string() + ": cannot open it as a video");
 }

@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "appliance/pipeline/process_capture.hpp"
@@ -44,44 +46,56 @@ class TrackTest : public ::testing::Test {
   static inline fs::path root_;
 };
 
-TEST_F(TrackTest, SampleSequenceAgainstTheGroundTruth) {
-  const TrackResult r = track(request(kSample / "tracking/frames", "sample"));
+// RMS errors (degrees) of θS, θE, θW against the sample's ground truth, and the lost
+// readings of each.
+struct AngleErrors {
+  double rms[3] = {0, 0, 0};
+  int readings[3] = {0, 0, 0};
+  int lost[3] = {0, 0, 0};
+};
+AngleErrors againstGroundTruth(const TrackResult& r) {
   std::ifstream in(kSample / "gt_tracking.json");
   const auto gt = nlohmann::json::parse(in);
-  ASSERT_EQ(r.frames.size(), gt["frames"].size());
+  EXPECT_EQ(r.frames.size(), gt["frames"].size());
   const char* keys[3] = {"upperarm_elevation_deg", "elbow_flexion_deg", "wrist_bend_deg"};
+  AngleErrors out;
   double sq[3] = {0, 0, 0};
-  int n[3] = {0, 0, 0}, lost[3] = {0, 0, 0};
-  for (size_t i = 0; i < r.frames.size(); ++i) {
-    for (int a = 0; a < 2; ++a) {
+  for (size_t i = 0; i < std::min(r.frames.size(), gt["frames"].size()); ++i) {
+    for (size_t a = 0; a < 2; ++a) {
       const auto& truth = gt["frames"][i]["frontal_plane_angles"][a == 0 ? "left" : "right"];
-      const vision::ArmTrack& arm = r.frames[i].arms[static_cast<size_t>(a)];
-      const vision::TrackedJoint* joints[3] = {&arm.shoulder_joint, &arm.elbow_joint,
-                                               &arm.wrist_joint};
-      for (int j = 0; j < 3; ++j) {
-        if (joints[j]->state != vision::JointState::Tracked) {
-          ++lost[j];
+      for (size_t j = 0; j < 3; ++j) {
+        const vision::TrackedJoint& joint = r.frames[i].arms[a].joint(j);
+        if (joint.state != vision::JointState::Tracked) {
+          ++out.lost[j];
           continue;
         }
-        const double e = joints[j]->angle_deg - truth[keys[j]].get<double>();
+        const double e = joint.angle_deg - truth[keys[j]].get<double>();
         sq[j] += e * e;
-        ++n[j];
+        ++out.readings[j];
       }
     }
   }
-  const char* names[3] = {"shoulder", "elbow", "wrist"};
-  double rms[3];
-  for (int j = 0; j < 3; ++j) {
-    rms[j] = std::sqrt(sq[j] / std::max(n[j], 1));
-    std::printf("%-8s RMS %.2f° over %d readings, %d lost\n", names[j], rms[j], n[j], lost[j]);
+  for (size_t j = 0; j < 3; ++j) {
+    out.rms[j] = std::sqrt(sq[j] / std::max(out.readings[j], 1));
+    std::printf("%-8s RMS %.2f° over %d readings, %d lost\n", vision::kJointNames[j], out.rms[j],
+                out.readings[j], out.lost[j]);
   }
-  // Targets 5°, 5°, 8°. The ground truth's elbow is the rig's bone head, which sits at the
-  // arm's lower contour when the elbow bends; the skeleton runs down the arm's middle.
-  EXPECT_LT(rms[0], 7.0);
-  EXPECT_LT(rms[1], 12.0);
-  EXPECT_LT(rms[2], 8.0);
-  EXPECT_EQ(lost[0] + lost[1], 0);
-  EXPECT_LE(lost[2], 12);
+  return out;
+}
+
+// Targets 5°, 5°, 8°. The ground truth's elbow is the rig's bone head, which sits at the
+// arm's lower contour when the elbow bends; the skeleton runs down the arm's middle.
+void expectTheFiguresReached(const AngleErrors& e) {
+  EXPECT_LT(e.rms[0], 7.0);
+  EXPECT_LT(e.rms[1], 12.0);
+  EXPECT_LT(e.rms[2], 8.0);
+  EXPECT_EQ(e.lost[0] + e.lost[1], 0);
+  EXPECT_LE(e.lost[2], 12);
+}
+
+TEST_F(TrackTest, SampleSequenceAgainstTheGroundTruth) {
+  const TrackResult r = track(request(kSample / "tracking/frames", "sample"));
+  expectTheFiguresReached(againstGroundTruth(r));
 
   std::ifstream csv(root_ / "sample/angles.csv");
   std::string header;
@@ -93,6 +107,30 @@ TEST_F(TrackTest, SampleSequenceAgainstTheGroundTruth) {
   EXPECT_EQ(lines, 40 * 6);
   EXPECT_TRUE(fs::exists(root_ / "sample/angles.json"));
   EXPECT_TRUE(fs::exists(root_ / "sample/overlay/f000.png"));
+}
+
+// The same sequence as a video file (Motion-JPEG in AVI, written here through FFmpeg): the
+// frames come out of the decoder, named by number, and track as well as the frame files.
+TEST_F(TrackTest, AVideoFileTracksAsWellAsItsFrames) {
+  const fs::path video = root_ / "sequence.avi";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(kSample / "tracking/frames"))
+    files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  {
+    cv::VideoWriter writer(video.string(), cv::CAP_FFMPEG,
+                           cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {640, 480});
+    ASSERT_TRUE(writer.isOpened()) << "OpenCV cannot write Motion-JPEG through FFmpeg here";
+    for (const fs::path& f : files)
+      writer.write(cv::imread(f.string()));
+  }
+  const TrackResult r = track(request(video, "video"));
+  ASSERT_EQ(r.frames.size(), files.size());
+  EXPECT_EQ(r.frames.front().frame, "frame_00000");
+  // Encoded once more (a JPEG of a JPEG, about 3 DN from the frames), the arms move by a
+  // pixel or two here and there; the figures against the ground truth stay those reached.
+  expectTheFiguresReached(againstGroundTruth(r));
+  EXPECT_TRUE(fs::exists(root_ / "video/overlay/frame_00000.png"));
 }
 
 TEST_F(TrackTest, JointsThatAreNotSeenAreLostNotGuessed) {
