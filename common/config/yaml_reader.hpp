@@ -49,7 +49,7 @@ class Section {
   YAML::Node take(const std::string& key);
   // The dotted name of a key ("scan.countdown_ms").
   std::string path(const std::string& key) const;
-  // Fails at the key's line (the mapping's when the key is absent or empty).
+  // Fails at the line of `key`, or of the mapping when `key` is "" or absent.
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
  private:
