@@ -138,14 +138,9 @@ void readUplink(config::Section& u, DaemonConfig& c) {
   uplink::UplinkConfig up;
   u.get("host", up.host);
   u.port("port", up.port, false);
-  for (auto [key, out] :
-       {std::pair{"ca", &up.tls.ca}, {"cert", &up.tls.cert}, {"key", &up.tls.key}}) {
-    std::string v;
-    u.get(key, v);
-    if (v.empty())
-      u.fail("", u.path(key) + " is required");
-    *out = v;
-  }
+  u.requiredPath("ca", up.tls.ca);
+  u.requiredPath("cert", up.tls.cert);
+  u.requiredPath("key", up.tls.key);
   u.millis("heartbeat_ms", up.heartbeat);
   u.millis("idle_timeout_ms", up.idle_timeout);
   u.millis("ack_timeout_ms", up.ack_timeout);

@@ -35,6 +35,14 @@ void Section::port(const std::string& key, uint16_t& out, bool allow_any) {
   out = static_cast<uint16_t>(v);
 }
 
+void Section::requiredPath(const std::string& key, std::filesystem::path& out) {
+  std::string v;
+  get(key, v);
+  if (v.empty())
+    fail("", path(key) + " is required");
+  out = v;
+}
+
 YAML::Node Section::take(const std::string& key) {
   taken_.insert(key);
   return std::as_const(map_)[key];  // the const lookup adds no key to the mapping

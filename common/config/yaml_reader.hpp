@@ -45,6 +45,8 @@ class Section {
   }
   // A TCP port (0 only when `allow_any`: any free port).
   void port(const std::string& key, uint16_t& out, bool allow_any);
+  // A file's path that must be given (not absent, not empty).
+  void requiredPath(const std::string& key, std::filesystem::path& out);
   // The key's node (undefined when absent), taken as known: for a value read another way.
   YAML::Node take(const std::string& key);
   // The dotted name of a key ("scan.countdown_ms").

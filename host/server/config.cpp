@@ -24,14 +24,9 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     if (!tls)
       r.fail("tls is required (ca, cert, key; see `bodybooth-certs`)");
     r.section(tls, "tls", [&](config::Section& t) {
-      for (auto [key, out] :
-           {std::pair{"ca", &c.tls.ca}, {"cert", &c.tls.cert}, {"key", &c.tls.key}}) {
-        std::string v;
-        t.get(key, v);
-        if (v.empty())
-          t.fail("", t.path(key) + " is required");
-        *out = v;
-      }
+      t.requiredPath("ca", c.tls.ca);
+      t.requiredPath("cert", c.tls.cert);
+      t.requiredPath("key", c.tls.key);
     });
     root.get("workers", c.workers);
     if (c.workers < 0 || c.workers > 64)
