@@ -275,19 +275,18 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
   // Filtering a sub-image reads the pixels around it, so the region's edge is filtered as in
   // the whole frame.
   const cv::Mat filtered = prefilter(frame_bgr(roi), options.prefilter_px);
-  const float t2 = options.chroma_threshold * options.chroma_threshold;
-  const float shadow = options.booth_shadow ? 1.f : 0.f;
-  const detail::PlateThresholds thresholds = plateThresholds(model, options);
+  const detail::PlateThresholds t = plateThresholds(model, options);
   for (int y = 0; y < roi.height; ++y) {
     uint8_t* out = mask.ptr<uint8_t>(roi.y + y) + roi.x;
     if (model.statistical()) {
-      classifyRowStatistical(
-          filtered.ptr<uint8_t>(y), model.statistics().ptr<float>(roi.y + y) + 8 * roi.x, out,
-          roi.width, model.boothColour(), options.alpha_low, options.alpha_high, t2, shadow);
+      classifyRowStatistical(filtered.ptr<uint8_t>(y),
+                             model.statistics().ptr<float>(roi.y + y) + 8 * roi.x, out, roi.width,
+                             model.boothColour(), t.alpha_low, t.alpha_high, t.chroma2,
+                             t.shadow ? 1.f : 0.f);
     } else {
       detail::classifyPlateRow(filtered.ptr<uint8_t>(y),
                                model.filtered().ptr<uint8_t>(roi.y + y) + 3 * roi.x, out, roi.width,
-                               thresholds);
+                               t);
     }
   }
 }

@@ -121,8 +121,6 @@ TEST(SegmentationTest, RejectsBadInput) {
 namespace bodybooth::vision {
 namespace {
 
-// The vectorised, division-free plate kernel decides like the reference per-pixel
-// classification (distortion()) except within float rounding of a threshold.
 TEST(SegmentationTest, ABlackPlateIsDecidedByColourDistanceNotByNoise) {
   // A black part of the scene (a test pattern's black bar, a dark booth corner): sensor noise
   // of a few DN must not make it subject; a real change must.
@@ -206,6 +204,8 @@ Agreement compareWithReference(const RandomScene& s, const cv::Mat& mask,
   return a;
 }
 
+// segment() decides like the reference per-pixel classification except within float
+// rounding of a threshold.
 TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
   const RandomScene s = randomScene(21, cv::Scalar(0.8, 0.8, 0.8), cv::Vec3f(0.8f, 0.5f, 0.3f));
   SegmentationOptions o;
@@ -224,9 +224,8 @@ TEST(SegmentationTest, FastKernelAgreesWithPerPixelClassification) {
 // towards the booth colour (so the discount is decided) or away from it.
 TEST(SegmentationTest, EveryPlateKernelAgreesWithPerPixelClassification) {
   const cv::Vec3f booth = cv::normalize(cv::Vec3f(200.f, 90.f, 40.f));
-  std::vector<std::string> names;
+  ASSERT_EQ(std::string(detail::plateKernels().back().name), "portable");
   for (const detail::NamedPlateKernel& k : detail::plateKernels()) {
-    names.emplace_back(k.name);
     for (const cv::Scalar& darken : {cv::Scalar(0.8, 0.6, 0.5), cv::Scalar(0.5, 0.7, 0.9)}) {
       for (const bool shadow : {true, false}) {
         const RandomScene s = randomScene(7, darken, booth);
@@ -264,7 +263,6 @@ TEST(SegmentationTest, EveryPlateKernelAgreesWithPerPixelClassification) {
       }
     }
   }
-  EXPECT_EQ(names.back(), "portable");
 }
 
 }  // namespace
