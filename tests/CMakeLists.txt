@@ -105,8 +105,9 @@ if(BODYBOOTH_BUILD_HOST)
       DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
            bodybooth_synth nlohmann_json::nlohmann_json)
     bodybooth_test(host_motion_test
-      SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp host/motion/animate_test.cpp
-      DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline
+      SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp
+              host/motion/synthetic_track_test.cpp host/motion/animate_test.cpp
+      DEPS bodybooth_motion bodybooth_track bodybooth_animate bodybooth_pipeline bodybooth_synth
            nlohmann_json::nlohmann_json)
 
     bodybooth_test(host_server_test

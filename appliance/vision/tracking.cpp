@@ -64,6 +64,74 @@ TrackedJoint lost(const std::string& why) {
   return {JointState::Lost, 0, 0, why};
 }
 
+// The arm's end: the farthest end of the arm's region (plain geodesic distance from the
+// shoulder) within reach of the arm's length. An end is a pixel no pixel within a hand length
+// of it beats, so that a strip of the torso's side the region runs on into (a flank under the
+// shoulder, the legs below it) has no end within reach, and the hand's tip is one. Without an
+// end within reach, the farthest point there.
+struct ArmEnd {
+  cv::Point tip;        // in the region's pixels
+  double distance = 0;  // geodesic, px
+  // The region runs on past the end, by the end or from beyond the elbow: the hand touches
+  // something (the body, a shadow on the curtain), so its end need not be the fingertip.
+  bool hand_touches = false;
+};
+
+ArmEnd findArmEnd(const cv::Mat& geodesic, const std::vector<int>& pred, const ArmModel& arm,
+                  const TrackOptions& options) {
+  cv::Mat distance;  // float, −1 outside the region
+  geodesic.convertTo(distance, CV_32F);
+  distance.setTo(-1.0f, geodesic == std::numeric_limits<double>::infinity());
+  const int r = std::max(1, static_cast<int>(std::lround(arm.hand_px)));
+  cv::Mat peak;
+  cv::dilate(distance, peak, cv::getStructuringElement(cv::MORPH_RECT, {2 * r + 1, 2 * r + 1}));
+  const float reach_limit =
+      static_cast<float>(options.max_reach_fraction * (arm.upper_px + arm.lower_px + arm.hand_px));
+  float best_end = 0, best_within = 0, farthest = 0;
+  cv::Point end, within, beyond;
+  for (int y = 0; y < distance.rows; ++y) {
+    const float* d = distance.ptr<float>(y);
+    const float* m = peak.ptr<float>(y);
+    for (int x = 0; x < distance.cols; ++x) {
+      if (d[x] > farthest) {
+        farthest = d[x];
+        beyond = {x, y};
+      }
+      if (d[x] > reach_limit)
+        continue;
+      if (d[x] > best_within) {
+        best_within = d[x];
+        within = {x, y};
+      }
+      if (d[x] == m[x] && d[x] > best_end) {
+        best_end = d[x];
+        end = {x, y};
+      }
+    }
+  }
+  ArmEnd out;
+  out.tip = best_end > 0 ? end : within;
+  out.distance = best_end > 0 ? best_end : best_within;
+  if (beyond == out.tip)
+    return out;
+  // The region runs on to its farthest point: the hand touches something if that path
+  // passes by the end (within its window) or leaves the path to the end beyond the elbow.
+  const int w = geodesic.cols;
+  cv::Mat on_path(geodesic.size(), CV_8U, cv::Scalar(0));
+  for (int idx = beyond.y * w + beyond.x; idx >= 0; idx = pred[static_cast<size_t>(idx)]) {
+    const cv::Point p(idx % w, idx / w);
+    on_path.at<uint8_t>(p) = 1;
+    if (std::abs(p.x - out.tip.x) <= r && std::abs(p.y - out.tip.y) <= r)
+      out.hand_touches = true;
+  }
+  int idx = out.tip.y * w + out.tip.x;
+  while (idx >= 0 && !on_path.at<uint8_t>(idx / w, idx % w))
+    idx = pred[static_cast<size_t>(idx)];
+  if (idx >= 0 && geodesic.at<double>(idx / w, idx % w) > arm.upper_px)
+    out.hand_touches = true;
+  return out;
+}
+
 }  // namespace
 
 void TrackOptions::check() const {
@@ -73,6 +141,8 @@ void TrackOptions::check() const {
     throw std::invalid_argument("track options: min_hand_fraction must be in (0, 1]");
   if (!(max_hand_fraction >= 1 && max_hand_fraction <= 5))
     throw std::invalid_argument("track options: max_hand_fraction must be in [1, 5]");
+  if (!(max_reach_fraction >= 1 && max_reach_fraction <= 3))
+    throw std::invalid_argument("track options: max_reach_fraction must be in [1, 3]");
 }
 
 double elevationDeg(const Vec2& a, const Vec2& b, int outward) {
@@ -117,17 +187,14 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   cv::distanceTransform(region, dt, cv::DIST_L2, 3);
   cv::Mat unit(region.size(), CV_32F, cv::Scalar(1.0f)), ridge;
   cv::divide(1.0, dt + 1.0f, ridge, CV_32F);
-  // The arm's end: the farthest point along the arm (plain geodesic distance) …
   cv::Mat geodesic, centred;
   std::vector<int> pred_plain, pred;
   minimalPaths(region, start, unit, geodesic, pred_plain);
-  cv::Mat finite = geodesic.clone();
-  finite.setTo(-1, geodesic == std::numeric_limits<double>::infinity());
-  double far = 0;
-  cv::Point tip;
-  cv::minMaxLoc(finite, nullptr, &far, nullptr, &tip);
   const double expected = arm.upper_px + arm.lower_px + arm.hand_px;
-  // … and the ridge path to it.
+  const ArmEnd arm_end = findArmEnd(geodesic, pred_plain, arm, options);
+  cv::Point tip = arm_end.tip;
+  const double far = arm_end.distance;
+  // The skeleton: the ridge path to the arm's end.
   minimalPaths(region, start, ridge, centred, pred);
   for (int idx = tip.y * region.cols + tip.x; idx >= 0; idx = pred[static_cast<size_t>(idx)])
     out.skeleton.emplace_back(cv::Point(idx % region.cols, idx / region.cols) + offset);
@@ -158,7 +225,7 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
     out.wrist_joint = lost("the hand is not seen beyond the wrist");
     return out;
   }
-  if (hand > options.max_hand_fraction * arm.hand_px) {
+  if (hand > options.max_hand_fraction * arm.hand_px || arm_end.hand_touches) {
     out.wrist_joint = lost("the hand touches the body: the arm's end is not the fingertip");
     return out;
   }

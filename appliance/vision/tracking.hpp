@@ -1,9 +1,12 @@
 // Joint tracking in one frame (thesis §7.2.1, §7.2.3): with the shoulders and the arm
 // lengths L_up, L_low and the hand length known from the scan, each arm's elbow lies on its
 // skeleton at L_up from the shoulder, the wrist at L_low from the elbow, and the fingertip
-// at the skeleton's end. The skeleton is the path from the shoulder to the arm's farthest
-// point that keeps to the ridge of the distance transform (a minimal path with cost
-// 1 / (distance to the boundary + 1)), i.e. the medial axis of the arm.
+// at the skeleton's end. The skeleton is the path from the shoulder to the arm's end that
+// keeps to the ridge of the distance transform (a minimal path with cost
+// 1 / (distance to the boundary + 1)), i.e. the medial axis of the arm. The arm's end is the
+// farthest end of the silhouette outwards of the shoulder within the arm's reach, so that a
+// flank under the shoulder, and the legs below it, are not taken for the arm; a hand that
+// touches something on its way is not taken for a fingertip.
 //
 // Angles (degrees) are those of the frontal plane: upper-arm elevation above the horizontal
 // (hanging = −90), elbow flexion = forearm − upper-arm elevation (0 = straight), wrist
@@ -41,6 +44,9 @@ struct TrackOptions {
   // An arm's end farther than this from the wrist (in hand lengths) is not its fingertip:
   // the hand touches the body or the legs, and the wrist is lost.
   double max_hand_fraction = 1.4;
+  // The arm's end lies at most this far from the shoulder along the arm, in arm lengths
+  // (L_up + L_low + hand, from the scan).
+  double max_reach_fraction = 1.3;
   void check() const;  // throws std::invalid_argument naming the field
 };
 

@@ -22,6 +22,8 @@ struct Primitive {
   Vec3 radii;  // capsule: radii.x(); ellipsoid: per axis; cylinder: x, y
   cv::Vec3b colour;
   cv::Vec3b top_colour;  // ellipsoid: colour of the upper third (hair)
+  // Ellipsoid: its axes in the world (columns; world_from_local).
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
 };
 
 // Nearest hit distance along the ray, if any.
@@ -44,8 +46,8 @@ std::optional<double> hit(const Primitive& p, const Vec3& o, const Vec3& d) {
       return t;
     }
     case Primitive::Kind::Ellipsoid: {
-      const Vec3 oo = (o - p.a).cwiseQuotient(p.radii);
-      const Vec3 dd = d.cwiseQuotient(p.radii);
+      const Vec3 oo = (p.axes.transpose() * (o - p.a)).cwiseQuotient(p.radii);
+      const Vec3 dd = (p.axes.transpose() * d).cwiseQuotient(p.radii);
       const double qa = dd.dot(dd), qb = 2 * oo.dot(dd), qc = oo.dot(oo) - 1;
       const double disc = qb * qb - 4 * qa * qc;
       if (disc < 0)
@@ -142,17 +144,14 @@ Skeleton build(const BodyShape& b, Pose pose) {
                              b.trousers});
   }
   // Arms.
-  double upper_elevation = 0, fore_elevation = 0;
-  if (pose == Pose::JointView) {
-    upper_elevation = -20;
-    fore_elevation = 45;
-  }
+  const double upper_elevation = pose.upper_elevation_deg;
+  const double fore_elevation = upper_elevation + pose.elbow_flexion_deg;
   for (int side : {-1, 1}) {
     const std::string p = side > 0 ? "l_" : "r_";
     const Vec3 shoulder(side * sw, 0, b.shoulder_height);
     const Vec3 elbow = shoulder + b.upper_arm * armDirection(side, upper_elevation);
     const Vec3 wrist = elbow + b.lower_arm * armDirection(side, fore_elevation);
-    const Vec3 hand_dir = armDirection(side, 0);
+    const Vec3 hand_dir = armDirection(side, fore_elevation - pose.wrist_bend_deg);
     const Vec3 tip = wrist + b.hand * hand_dir;
     sk.joints[p + "shoulder"] = shoulder;
     sk.joints[p + "elbow"] = elbow;
@@ -162,18 +161,30 @@ Skeleton build(const BodyShape& b, Pose pose) {
         {Primitive::Kind::Capsule, shoulder, elbow, {b.arm_radius, 0, 0}, b.skin, b.skin});
     sk.primitives.push_back(
         {Primitive::Kind::Capsule, elbow, wrist, {b.forearm_radius, 0, 0}, b.skin, b.skin});
-    // The hand: flat, wide across the palm; palms down in the T-pose, forward in the joint
-    // and arms-side views.
+    // The hand: flat, wide across the palm, along hand_dir.
     const double thin = 0.014 * k, wide = 0.042 * k;
     const Vec3 radii =
-        pose == Pose::TPose ? Vec3(0.5 * b.hand, wide, thin) : Vec3(0.5 * b.hand, thin, wide);
-    sk.primitives.push_back(
-        {Primitive::Kind::Ellipsoid, wrist + 0.5 * b.hand * hand_dir, {}, radii, b.skin, b.skin});
+        pose.palms_forward ? Vec3(0.5 * b.hand, thin, wide) : Vec3(0.5 * b.hand, wide, thin);
+    Eigen::Matrix3d axes;
+    axes.col(0) = hand_dir;
+    axes.col(1) = Vec3::UnitY();
+    axes.col(2) = hand_dir.cross(Vec3::UnitY());
+    sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                             wrist + 0.5 * b.hand * hand_dir,
+                             {},
+                             radii,
+                             b.skin,
+                             b.skin,
+                             axes});
   }
   return sk;
 }
 
 }  // namespace
+
+const Pose Pose::TPose{0, 0, 0, false};
+const Pose Pose::JointView{-20, 65, 45, true};
+const Pose Pose::ArmsSide{0, 0, 0, true};
 
 Eigen::Vector2d PinholeCamera::project(const Vec3& world) const {
   const Vec3 c = k * (r * world + t);

@@ -31,9 +31,18 @@ struct PinholeCamera {
 PinholeCamera frontCamera(cv::Size size);
 PinholeCamera sideCamera(cv::Size size);
 
-// T-pose (arms horizontal, palms down), joint view (upper arms 20° below horizontal, forearms
-// 45° above, hands horizontal), arms-side (the T-pose with palms forward).
-enum class Pose { TPose, JointView, ArmsSide };
+// Both arms posed alike in the frontal plane, with the angles of the angle files: upper-arm
+// elevation above the horizontal, elbow flexion (0 = straight), wrist bend (positive = hand
+// turned down). The booth's poses: the T-pose (arms horizontal, palms down), the joint view
+// (upper arms 20° below horizontal, forearms 45° above, hands horizontal, palms forward) and
+// arms-side (the T-pose with palms forward).
+struct Pose {
+  double upper_elevation_deg = 0;
+  double elbow_flexion_deg = 0;
+  double wrist_bend_deg = 0;
+  bool palms_forward = false;
+  static const Pose TPose, JointView, ArmsSide;
+};
 
 // Body proportions, metres.
 struct BodyShape {

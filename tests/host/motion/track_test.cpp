@@ -50,6 +50,7 @@ class TrackTest : public ::testing::Test {
 // readings of each.
 struct AngleErrors {
   double rms[3] = {0, 0, 0};
+  double worst[3] = {0, 0, 0};  // largest |error| of a tracked reading
   int readings[3] = {0, 0, 0};
   int lost[3] = {0, 0, 0};
 };
@@ -71,24 +72,29 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
         }
         const double e = joint.angle_deg - truth[keys[j]].get<double>();
         sq[j] += e * e;
+        out.worst[j] = std::max(out.worst[j], std::abs(e));
         ++out.readings[j];
       }
     }
   }
   for (size_t j = 0; j < 3; ++j) {
     out.rms[j] = std::sqrt(sq[j] / std::max(out.readings[j], 1));
-    std::printf("%-8s RMS %.2f° over %d readings, %d lost\n", vision::kJointNames[j], out.rms[j],
-                out.readings[j], out.lost[j]);
+    std::printf("%-8s RMS %.2f° (worst %.1f°) over %d readings, %d lost\n", vision::kJointNames[j],
+                out.rms[j], out.worst[j], out.readings[j], out.lost[j]);
   }
   return out;
 }
 
 // Targets 5°, 5°, 8°. The ground truth's elbow is the rig's bone head, which sits at the
 // arm's lower contour when the elbow bends; the skeleton runs down the arm's middle.
+// A reading 25° off is a joint the frame does not show reported as tracked (the hand on a
+// shadow, say): none may be.
 void expectTheFiguresReached(const AngleErrors& e) {
   EXPECT_LT(e.rms[0], 7.0);
   EXPECT_LT(e.rms[1], 12.0);
   EXPECT_LT(e.rms[2], 8.0);
+  for (size_t j = 0; j < 3; ++j)
+    EXPECT_LT(e.worst[j], 25.0) << vision::kJointNames[j];
   EXPECT_EQ(e.lost[0] + e.lost[1], 0);
   EXPECT_LE(e.lost[2], 12);
 }
