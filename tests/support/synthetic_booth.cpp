@@ -102,17 +102,22 @@ Skeleton build(const BodyShape& b, Pose pose) {
   // The chin: where the head's outline is as narrow as the neck; the skull base is there.
   const double chin =
       head_centre.z() - head_radii.z() * std::sqrt(1.0 - std::pow(neck_radius / head_radii.x(), 2));
+  // Head and neck lean sideways about the neck's base.
+  const Vec3 neck_base(0, 0, b.shoulder_height - b.arm_radius);
+  const Eigen::Matrix3d lean =
+      Eigen::AngleAxisd(pose.head_tilt_deg * kDeg, Vec3::UnitY()).toRotationMatrix();
+  auto leant = [&](const Vec3& p) -> Vec3 { return neck_base + lean * (p - neck_base); };
   sk.primitives.push_back(
-      {Primitive::Kind::Ellipsoid, head_centre, {}, head_radii, b.skin, b.hair});
-  sk.joints["head_top"] = {0, 0, b.stature};
+      {Primitive::Kind::Ellipsoid, leant(head_centre), {}, head_radii, b.skin, b.hair, lean});
+  sk.joints["head_top"] = leant({0, 0, b.stature});
   sk.primitives.push_back({Primitive::Kind::Capsule,
-                           {0, 0, chin},
-                           {0, 0, b.shoulder_height},
+                           leant({0, 0, chin}),
+                           leant({0, 0, b.shoulder_height}),
                            {neck_radius, 0, 0},
                            b.skin,
                            b.skin});
-  sk.joints["skullbase"] = {0, 0, chin};
-  sk.joints["neck_base"] = {0, 0, b.shoulder_height - b.arm_radius};
+  sk.joints["skullbase"] = leant({0, 0, chin});
+  sk.joints["neck_base"] = neck_base;
   // Shoulders and chest.
   const double sw = b.shoulder_half_width;
   sk.primitives.push_back({Primitive::Kind::Capsule,
@@ -182,9 +187,9 @@ Skeleton build(const BodyShape& b, Pose pose) {
 
 }  // namespace
 
-const Pose Pose::TPose{0, 0, 0, false};
-const Pose Pose::JointView{-20, 65, 45, true};
-const Pose Pose::ArmsSide{0, 0, 0, true};
+const Pose Pose::TPose{0, 0, 0, false, 0};
+const Pose Pose::JointView{-20, 65, 45, true, 0};
+const Pose Pose::ArmsSide{0, 0, 0, true, 0};
 
 Eigen::Vector2d PinholeCamera::project(const Vec3& world) const {
   const Vec3 c = k * (r * world + t);
@@ -295,8 +300,8 @@ Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
       const auto t = hit(p, o, d);
       if (t && *t < best) {
         best = *t;
-        const bool top =
-            p.kind == Primitive::Kind::Ellipsoid && (o + *t * d).z() > p.a.z() + 0.3 * p.radii.z();
+        const bool top = p.kind == Primitive::Kind::Ellipsoid &&
+                         (p.axes.transpose() * (o + *t * d - p.a)).z() > 0.3 * p.radii.z();
         colour = top ? p.top_colour : p.colour;
       }
     }

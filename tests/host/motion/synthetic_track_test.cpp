@@ -1,7 +1,8 @@
 // Joint tracking of people the tests have never seen: each seed is a synthetic person
 // (tests/support/synthetic_booth.hpp) scanned in the booth at full size, then filmed by the
-// front camera at half size in random arm poses whose angles are known exactly (the arms
-// move in a plane parallel to the image, so the image angles are the pose's).
+// front camera at half size in random poses whose angles are known exactly: arms and a
+// sideways lean of the head, all in a plane parallel to the image, so that the image angles
+// are the pose's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,6 +34,7 @@ synth::Pose randomPose(std::mt19937& rng) {
   p.elbow_flexion_deg = uniform(0, std::min(60.0, 75.0 - p.upper_elevation_deg));
   p.wrist_bend_deg = uniform(-15, 30);
   p.palms_forward = true;
+  p.head_tilt_deg = uniform(-20, 20);
   return p;
 }
 
@@ -76,7 +78,12 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
 
   double sq[3] = {0, 0, 0};
   int readings[3] = {0, 0, 0};
+  double head_sq = 0;
   for (size_t i = 0; i < poses.size(); ++i) {
+    const auto& tilt = result.frames[i].head_tilt_deg;
+    EXPECT_TRUE(tilt.has_value()) << "frame " << i << ": no head";
+    if (tilt)
+      head_sq += std::pow(*tilt - poses[i].head_tilt_deg, 2);
     const double truth[3] = {poses[i].upper_elevation_deg, poses[i].elbow_flexion_deg,
                              poses[i].wrist_bend_deg};
     for (const vision::ArmTrack& arm : result.frames[i].arms) {
@@ -99,7 +106,9 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
     std::printf(" %s RMS %.2f°", vision::kJointNames[j], rms);
     EXPECT_LT(rms, targets[j]) << vision::kJointNames[j];
   }
-  std::printf("\n");
+  const double head_rms = std::sqrt(head_sq / kFrames);
+  std::printf(" head tilt RMS %.2f°\n", head_rms);
+  EXPECT_LT(head_rms, 4.0);
   fs::remove_all(root);
 }
 

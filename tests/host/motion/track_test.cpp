@@ -102,6 +102,14 @@ void expectTheFiguresReached(const AngleErrors& e) {
 TEST_F(TrackTest, SampleSequenceAgainstTheGroundTruth) {
   const TrackResult r = track(request(kSample / "tracking/frames", "sample"));
   expectTheFiguresReached(againstGroundTruth(r));
+  // The sequence moves the arms only: the head reads upright in every frame.
+  double worst_tilt = 0;
+  for (const FrameAngles& f : r.frames) {
+    ASSERT_TRUE(f.head_tilt_deg.has_value()) << f.frame;
+    worst_tilt = std::max(worst_tilt, std::abs(*f.head_tilt_deg));
+  }
+  std::printf("head tilt within %.1f° of upright\n", worst_tilt);
+  EXPECT_LT(worst_tilt, 5.0);
 
   std::ifstream csv(root_ / "sample/angles.csv");
   std::string header;
