@@ -65,10 +65,10 @@ TrackedJoint lost(const std::string& why) {
 }
 
 // The arm's end: the farthest end of the arm's region (plain geodesic distance from the
-// shoulder) within reach of the arm's length. An end is a pixel no pixel within a hand length
-// of it beats, so that a strip of the torso's side the region runs on into (a flank under the
-// shoulder, the legs below it) has no end within reach, and the hand's tip is one. Without an
-// end within reach, the farthest point there.
+// shoulder) within reach of the arm's length. An end is a pixel that no pixel of the square a
+// hand length around it beats, so that a strip of the torso's side the region runs on into (a
+// flank under the shoulder, the legs below it) has no end within reach, and the hand's tip is
+// one. Without an end within reach, the farthest point there.
 struct ArmEnd {
   cv::Point tip;        // in the region's pixels
   double distance = 0;  // geodesic, px
@@ -226,7 +226,8 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
     return out;
   }
   if (hand > options.max_hand_fraction * arm.hand_px || arm_end.hand_touches) {
-    out.wrist_joint = lost("the hand touches the body: the arm's end is not the fingertip");
+    out.wrist_joint =
+        lost("the hand touches the body or a shadow: the arm's end is not the fingertip");
     return out;
   }
   out.fingertip = end;
