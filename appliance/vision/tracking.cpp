@@ -143,6 +143,10 @@ void TrackOptions::check() const {
     throw std::invalid_argument("track options: max_hand_fraction must be in [1, 5]");
   if (!(max_reach_fraction >= 1 && max_reach_fraction <= 3))
     throw std::invalid_argument("track options: max_reach_fraction must be in [1, 3]");
+  if (!(elbow_refinement_min_bend_deg >= 0 && elbow_refinement_min_bend_deg <= 180)) {
+    throw std::invalid_argument(
+        "track options: elbow_refinement_min_bend_deg must be in [0, 180] (180 = off)");
+  }
 }
 
 double elevationDeg(const Vec2& a, const Vec2& b, int outward) {
@@ -212,10 +216,37 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   }
   const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
   out.shoulder_joint = {JointState::Tracked, upper, coverage, ""};
+  const size_t elbow_at = at;
   out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
   if (!out.wrist) {
     out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
     return out;
+  }
+  // §5.5's elbow refinement where the arm bends: the skeleton cuts the bend's inner side, so
+  // the elbow moves from E' on it to C, halfway to the point B where the ray S → E' leaves
+  // the arm on the outer side; the wrist follows, at L_low from C. C stays on the ray: the
+  // shoulder's angle is kept.
+  const Vec2 e1 = *out.elbow;
+  const Vec2 along = (e1 - arm.shoulder).normalized();
+  const double bend = std::acos(std::clamp(along.dot((*out.wrist - e1).normalized()), -1.0, 1.0)) *
+                      180.0 / std::numbers::pi;
+  if (bend > options.elbow_refinement_min_bend_deg) {
+    Vec2 b = e1;
+    for (double t = 0.5; t <= arm.lower_px; t += 0.5) {
+      const Vec2 p = e1 + t * along;
+      const cv::Point q(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+      if (!cv::Rect(0, 0, silhouette.cols, silhouette.rows).contains(q) ||
+          !silhouette.at<uint8_t>(q)) {
+        break;
+      }
+      b = p;
+    }
+    out.elbow = 0.5 * (e1 + b);
+    out.wrist = atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px, at);
+    if (!out.wrist) {
+      out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
+      return out;
+    }
   }
   const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
   out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};

@@ -91,7 +91,7 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
 // shadow, say): none may be.
 void expectTheFiguresReached(const AngleErrors& e) {
   EXPECT_LT(e.rms[0], 7.0);
-  EXPECT_LT(e.rms[1], 12.0);
+  EXPECT_LT(e.rms[1], 10.0);
   EXPECT_LT(e.rms[2], 8.0);
   for (size_t j = 0; j < 3; ++j)
     EXPECT_LT(e.worst[j], 25.0) << vision::kJointNames[j];
