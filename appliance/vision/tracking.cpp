@@ -187,6 +187,19 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   cv::Mat(half(box) == 128).copyTo(region(cv::Rect(1, 1, box.width, box.height)));
   const cv::Point offset = side.tl() + box.tl() - cv::Point(1, 1);
   const cv::Point start = shoulder_px - offset;
+  // The cut at the shoulder column leaves a strip of the flank below the armpit, as wide as
+  // the margin, wherever the flank lies under the shoulder: an opening of the columns by the
+  // cut removes it (the arm there is many times wider); the hand, farther out, is untouched.
+  {
+    const int reach = static_cast<int>(std::ceil(options.shoulder_margin_px)) + 2;
+    const int x0 = std::max(0, start.x - reach), x1 = std::min(region.cols, start.x + reach + 1);
+    const cv::Rect band(x0, 0, x1 - x0, region.rows);
+    cv::Mat opened;
+    cv::morphologyEx(region, opened, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    opened(band).copyTo(region(band));
+    region.at<uint8_t>(start) = 255;
+  }
   cv::Mat dt;
   cv::distanceTransform(region, dt, cv::DIST_L2, 3);
   cv::Mat unit(region.size(), CV_32F, cv::Scalar(1.0f)), ridge;

@@ -1,0 +1,81 @@
+// One arm tracked in a synthetic person's exact silhouette (tests/support/synthetic_booth.hpp),
+// with the arm model taken from the projected joints: the angles of a clean pose, a flank that
+// runs from under the shoulder to the floor, and a hand that rests on something.
+#include "appliance/vision/tracking.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tests/support/synthetic_booth.hpp"
+
+namespace bodybooth::vision {
+namespace {
+
+class TrackArmTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pose_.upper_elevation_deg = -40;
+    pose_.elbow_flexion_deg = 30;
+    pose_.wrist_bend_deg = 10;
+    pose_.palms_forward = true;
+    const synth::PinholeCamera camera = synth::frontCamera({640, 480});
+    rendered_ =
+        synth::render(synth::randomShape(7), pose_, camera, synth::renderPlate(camera, 1), 2);
+    auto at = [&](const char* name) { return rendered_.joints.at(name); };
+    arm_.shoulder = at("l_shoulder");
+    arm_.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
+    arm_.lower_px = (at("l_wrist") - at("l_elbow")).norm();
+    arm_.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
+    arm_.outward = 1;
+  }
+  Eigen::Vector2d joint(const char* name) const { return rendered_.joints.at(name); }
+  static cv::Point pixel(const Eigen::Vector2d& p) {
+    return {static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))};
+  }
+  void expectTheArmsAngles(const ArmTrack& t, bool wrist) const {
+    ASSERT_EQ(t.shoulder_joint.state, JointState::Tracked) << t.shoulder_joint.reason;
+    ASSERT_EQ(t.elbow_joint.state, JointState::Tracked) << t.elbow_joint.reason;
+    EXPECT_NEAR(t.shoulder_joint.angle_deg, pose_.upper_elevation_deg, 3.0);
+    EXPECT_NEAR(t.elbow_joint.angle_deg, pose_.elbow_flexion_deg, 5.0);
+    if (wrist) {
+      ASSERT_EQ(t.wrist_joint.state, JointState::Tracked) << t.wrist_joint.reason;
+      EXPECT_NEAR(t.wrist_joint.angle_deg, pose_.wrist_bend_deg, 8.0);
+    }
+  }
+  synth::Pose pose_;
+  synth::Rendered rendered_;
+  ArmModel arm_;
+};
+
+TEST_F(TrackArmTest, ACleanPoseGivesItsAngles) {
+  expectTheArmsAngles(trackArm(rendered_.mask, arm_, {}), true);
+}
+
+// A flank straight under the shoulder, running down to the floor: far longer than the arm,
+// and not the arm.
+TEST_F(TrackArmTest, AFlankUnderTheShoulderIsNotTheArm) {
+  cv::Mat mask = rendered_.mask.clone();
+  const cv::Point s = pixel(joint("l_shoulder"));
+  cv::rectangle(mask, {s.x - 6, s.y}, {s.x + 1, mask.rows - 1}, cv::Scalar(255), cv::FILLED);
+  const ArmTrack t = trackArm(mask, arm_, {});
+  expectTheArmsAngles(t, true);
+  ASSERT_TRUE(t.fingertip.has_value());
+  EXPECT_LT((*t.fingertip - joint("l_fingertip")).norm(), 3.0);
+}
+
+// The hand on something that reaches the floor (a prop, a shadow the plate does not have):
+// the shoulder and the elbow are still seen, the wrist is lost, not guessed.
+TEST_F(TrackArmTest, AHandOnSomethingLosesTheWrist) {
+  cv::Mat mask = rendered_.mask.clone();
+  const cv::Point f = pixel(joint("l_fingertip"));
+  cv::rectangle(mask, {f.x - 4, f.y - 2}, {f.x + 4, mask.rows - 1}, cv::Scalar(255), cv::FILLED);
+  const ArmTrack t = trackArm(mask, arm_, {});
+  expectTheArmsAngles(t, false);
+  EXPECT_EQ(t.wrist_joint.state, JointState::Lost);
+  EXPECT_FALSE(t.wrist_joint.reason.empty());
+  EXPECT_FALSE(t.fingertip.has_value());
+}
+
+}  // namespace
+}  // namespace bodybooth::vision
