@@ -230,11 +230,13 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
   out.shoulder_joint = {JointState::Tracked, upper, coverage, ""};
   const size_t elbow_at = at;
-  out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
-  if (!out.wrist) {
+  auto noWrist = [&] {
     out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
     return out;
-  }
+  };
+  out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
+  if (!out.wrist)
+    return noWrist();
   // §5.5's elbow refinement where the arm bends: the skeleton cuts the bend's inner side, so
   // the elbow moves from E' on it to C, halfway to the point B where the ray S → E' leaves
   // the arm on the outer side; the wrist follows, at L_low from C. C stays on the ray: the
@@ -256,10 +258,8 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
     }
     out.elbow = 0.5 * (e1 + b);
     out.wrist = atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px, at);
-    if (!out.wrist) {
-      out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
-      return out;
-    }
+    if (!out.wrist)
+      return noWrist();
   }
   const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
   out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};
