@@ -93,45 +93,39 @@ void readScan(config::Section& s, DaemonConfig& c) {
 }
 
 // On-device vision (thesis §3.2.1: parameters the host may change on the fly).
-void readVision(const config::YamlReader& r, config::Section& root, DaemonConfig& c) {
+void readVision(config::Section& root, DaemonConfig& c) {
   vision::SegmentationOptions& seg = c.session.pipeline.segmentation;
-  if (const YAML::Node n = root.take("segmentation")) {
-    r.section(n, "segmentation", [&](config::Section& s) {
-      s.get("prefilter_px", seg.prefilter_px);
-      s.get("alpha_low", seg.alpha_low);
-      s.get("alpha_high", seg.alpha_high);
-      s.get("chroma_threshold", seg.chroma_threshold);
-      s.get("booth_shadow", seg.booth_shadow);
-      s.get("coverage", seg.coverage);
-    });
-  }
+  root.section("segmentation", [&](config::Section& s) {
+    s.get("prefilter_px", seg.prefilter_px);
+    s.get("alpha_low", seg.alpha_low);
+    s.get("alpha_high", seg.alpha_high);
+    s.get("chroma_threshold", seg.chroma_threshold);
+    s.get("booth_shadow", seg.booth_shadow);
+    s.get("coverage", seg.coverage);
+  });
   vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
-  if (const YAML::Node n = root.take("silhouette")) {
-    r.section(n, "silhouette", [&](config::Section& s) {
-      s.get("open_px", sil.open_px);
-      s.get("close_px", sil.close_px);
-      s.get("min_area_fraction", sil.min_area_fraction);
-      s.get("max_area_fraction", sil.max_area_fraction);
-      s.get("min_height_fraction", sil.min_height_fraction);
-      const YAML::Node cut = s.take("cut_row");
-      if (cut && !cut.IsNull()) {
-        int row = 0;
-        s.get("cut_row", row);
-        sil.fixed_cut_row = row;
-      }
-    });
-  }
+  root.section("silhouette", [&](config::Section& s) {
+    s.get("open_px", sil.open_px);
+    s.get("close_px", sil.close_px);
+    s.get("min_area_fraction", sil.min_area_fraction);
+    s.get("max_area_fraction", sil.max_area_fraction);
+    s.get("min_height_fraction", sil.min_height_fraction);
+    const YAML::Node cut = s.take("cut_row");
+    if (cut && !cut.IsNull()) {
+      int row = 0;
+      s.get("cut_row", row);
+      sil.fixed_cut_row = row;
+    }
+  });
   vision::JointOptions& joints = c.session.pipeline.joints;
-  if (const YAML::Node n = root.take("joints")) {
-    r.section(n, "joints", [&](config::Section& s) {
-      s.get("contour_t_arm", joints.contour_t_arm);
-      s.get("contour_t_d", joints.contour_t_d);
-      s.get("contour_t_angle_deg", joints.contour_t_angle_deg);
-      s.get("skeleton_t_arm", joints.skeleton_t_arm);
-      s.get("skeleton_t_d", joints.skeleton_t_d);
-      s.get("skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
-    });
-  }
+  root.section("joints", [&](config::Section& s) {
+    s.get("contour_t_arm", joints.contour_t_arm);
+    s.get("contour_t_d", joints.contour_t_d);
+    s.get("contour_t_angle_deg", joints.contour_t_angle_deg);
+    s.get("skeleton_t_arm", joints.skeleton_t_arm);
+    s.get("skeleton_t_d", joints.skeleton_t_d);
+    s.get("skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
+  });
 }
 
 void readUplink(config::Section& u, DaemonConfig& c) {
@@ -173,22 +167,19 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
     // Each section read as a whole, in this order: the uplink takes the booth's id and
     // spool directory read above.
     const auto sub = [&](const char* key, auto read) {
-      if (const YAML::Node n = root.take(key))
-        r.section(n, key, [&](config::Section& s) { read(s, c); });
+      root.section(key, [&](config::Section& s) { read(s, c); });
     };
     sub("cameras", readCameras);
     sub("gpio", readGpio);
     sub("scan", readScan);
-    if (const YAML::Node p = root.take("prompts")) {
-      r.section(p, "prompts", [&](config::Section& s) {
-        for (const char* step : {"tpose", "joint", "arms_side"}) {
-          std::string cmd;
-          s.get(step, cmd);
-          c.prompts[step] = cmd;
-        }
-      });
-    }
-    readVision(r, root, c);
+    root.section("prompts", [&](config::Section& s) {
+      for (const char* step : {"tpose", "joint", "arms_side"}) {
+        std::string cmd;
+        s.get(step, cmd);
+        c.prompts[step] = cmd;
+      }
+    });
+    readVision(root, c);
     root.get("keep_colour", c.session.pipeline.keep_colour);
     sub("uplink", readUplink);
   });

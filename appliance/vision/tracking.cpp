@@ -194,10 +194,13 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
     const int reach = static_cast<int>(std::ceil(options.shoulder_margin_px)) + 2;
     const int x0 = std::max(0, start.x - reach), x1 = std::min(region.cols, start.x + reach + 1);
     const cv::Rect band(x0, 0, x1 - x0, region.rows);
+    // A 3×3 opening reads 2 px around each pixel: open the band with that margin only.
+    const cv::Rect window =
+        cv::Rect(x0 - 2, 0, x1 - x0 + 4, region.rows) & cv::Rect(0, 0, region.cols, region.rows);
     cv::Mat opened;
-    cv::morphologyEx(region, opened, cv::MORPH_OPEN,
+    cv::morphologyEx(region(window), opened, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-    opened(band).copyTo(region(band));
+    opened(band - window.tl()).copyTo(region(band));
     region.at<uint8_t>(start) = 255;
   }
   cv::Mat dt;

@@ -11,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace bodybooth::config {
 
@@ -49,6 +50,10 @@ class Section {
   void requiredPath(const std::string& key, std::filesystem::path& out);
   // The key's node (undefined when absent), taken as known: for a value read another way.
   YAML::Node take(const std::string& key);
+  // Reads the key's mapping, when present, as a section of its own (YamlReader::section);
+  // returns whether the key was there.
+  template <typename Read>
+  bool section(const std::string& key, Read&& read);
   // The dotted name of a key ("scan.countdown_ms").
   std::string path(const std::string& key) const;
   // Fails at the line of `key`, or of the mapping when `key` is "" or absent.
@@ -92,6 +97,15 @@ class YamlReader {
  private:
   std::string origin_;
 };
+
+template <typename Read>
+bool Section::section(const std::string& key, Read&& read) {
+  const YAML::Node n = take(key);
+  if (!n)
+    return false;
+  reader_.section(n, path(key), std::forward<Read>(read));
+  return true;
+}
 
 // The whole file as text; throws ConfigError naming it when it cannot be read.
 std::string readConfigFile(const std::filesystem::path& path);

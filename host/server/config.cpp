@@ -20,14 +20,13 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     file("control_socket", c.control_socket);
     if (c.store_dir.empty())
       r.fail("store_dir is required");
-    const YAML::Node tls = root.take("tls");
-    if (!tls)
-      r.fail("tls is required (ca, cert, key; see `bodybooth-certs`)");
-    r.section(tls, "tls", [&](config::Section& t) {
+    const bool tls = root.section("tls", [&](config::Section& t) {
       t.requiredPath("ca", c.tls.ca);
       t.requiredPath("cert", c.tls.cert);
       t.requiredPath("key", c.tls.key);
     });
+    if (!tls)
+      r.fail("tls is required (ca, cert, key; see `bodybooth-certs`)");
     root.get("workers", c.workers);
     if (c.workers < 0 || c.workers > 64)
       root.fail("workers", "workers must be 0 (store only) … 64");
