@@ -98,7 +98,7 @@ if(BODYBOOTH_BUILD_HOST)
                    DEPS bodybooth_calib)
     bodybooth_test(host_recon_test
       SOURCES host/recon/bspline_test.cpp host/recon/cross_section_test.cpp
-              host/recon/slices_test.cpp
+              host/recon/slices_test.cpp host/recon/measure_test.cpp
       DEPS bodybooth_recon bodybooth_calib bodybooth_synth bodybooth_camera)
     bodybooth_test(host_pipeline_test
       SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp

@@ -269,6 +269,14 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     }
   }
   split = std::clamp<size_t>(split, 1, body.torso.size() - 2);
+  const double lower_armpit_row = std::max(l_armpit.y(), r_armpit.y());
+  body.armpit_height_m =
+      centreOf(*std::min_element(body.torso.begin(), body.torso.end(),
+                                 [&](const Slice& a, const Slice& b) {
+                                   return std::abs(a.image_coord - lower_armpit_row) <
+                                          std::abs(b.image_coord - lower_armpit_row);
+                                 }))
+          .z();
   body.joints["vl5"] = centreOf(body.torso[split]);
   body.joints["HumanoidRoot"] = centreOf(body.torso.back());
   Part skull{"skull", "skullbase", std::move(head_slices)};

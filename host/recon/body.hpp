@@ -64,6 +64,9 @@ struct Body {
   Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
   std::vector<Part> parts;
   std::vector<Slice> torso;  // every torso slice, neck to crotch, for the girths
+  // Height (world z, metres) of the torso at the lower armpit: above it the torso slices are
+  // clipped at the armpits' columns (the silhouettes cannot part the arms from the chest).
+  double armpit_height_m = 0;
 };
 
 Body reconstructBody(const BodyInput& input, const camera::Camera& front,

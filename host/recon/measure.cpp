@@ -1,5 +1,6 @@
 #include "host/recon/measure.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -53,14 +54,21 @@ Measurements measure(const Body& body) {
   length("arm_span", "l_fingertip", "r_fingertip");
   length("shoulder_breadth", "l_shoulder", "r_shoulder");
 
-  const double chest_h = 0.72 * m.stature_m;
+  // The chest at 0.72 × stature (nipple height, as anthropometric surveys take it), but
+  // never nearer the armpits than garment charts measure it (1 in below the armhole): above
+  // the lower armpit the torso is clipped at the armpits' columns, so a cut there would read
+  // the clip, not the chest.
+  constexpr double kBelowArmpitM = 0.025;
+  const double chest_h = std::min(0.72 * m.stature_m, body.armpit_height_m - kBelowArmpitM);
   const auto chest = girthAt(body.torso, chest_h);
   if (!chest) {
     throw ReconError("measurements: the chest height " + std::to_string(chest_h) +
-                     " m (0.72 × stature) is outside the reconstructed torso");
+                     " m (0.72 × stature, or 25 mm below the lower armpit) is outside the "
+                     "reconstructed torso");
   }
   m.girths["chest"] = {1000 * *chest, chest_h,
-                       "convex perimeter of the torso surface cut at z = 0.72 × stature"};
+                       "convex perimeter of the torso surface cut at z = 0.72 × stature, or 25 "
+                       "mm below the lower armpit where that is lower"};
   Girth waist{1e12, 0,
               "minimum convex perimeter of horizontal cuts every 5 mm for z in "
               "[0.56, 0.68] × stature"};

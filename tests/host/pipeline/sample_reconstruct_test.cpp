@@ -115,10 +115,7 @@ TEST_F(SampleReconstructTest, MeasurementsAgainstTheGroundTruth) {
     const double truth = truthAt(g.height_m);
     std::printf("  %-5s girth %6.1f mm at %.3f m (truth there %6.1f, %+5.1f)\n", name, g.value_mm,
                 g.height_m, truth, g.value_mm - truth);
-    // Target 20 mm. The chest height (0.72 × stature) of this subject falls at the armpits,
-    // where the ground-truth cut takes in the sleeve that the torso slices give to the arm
-    // (the girth there grows by 2 mm per mm of height); it reads 20.4 mm short.
-    EXPECT_LT(std::abs(g.value_mm - truth), std::string(name) == "chest" ? 25.0 : 20.0) << name;
+    EXPECT_LT(std::abs(g.value_mm - truth), 20.0) << name;
   }
 
   std::vector<double> errors;
