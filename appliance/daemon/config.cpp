@@ -116,6 +116,7 @@ void readVision(config::Section& root, DaemonConfig& c) {
       s.get("cut_row", row);
       sil.fixed_cut_row = row;
     }
+    s.get("cut_fraction_without_gap", sil.cut_fraction_without_gap);
   });
   vision::JointOptions& joints = c.session.pipeline.joints;
   root.section("joints", [&](config::Section& s) {

@@ -139,9 +139,9 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
       scan::writePng(out_dir / record.mask, sil.silhouette->mask);
       if (sil.silhouette->cut_row)
         record.cut_row = *sil.silhouette->cut_row;
-      if (sil.silhouette->cut_fixed)
+      if (v != ViewId::Side && sil.silhouette->cut == vision::Silhouette::Cut::kConfig)
         record.quality.push_back("cut_line_fixed_by_config");
-      if (!sil.silhouette->cut_row && v != ViewId::Side)
+      if (v != ViewId::Side && sil.silhouette->cut == vision::Silhouette::Cut::kStature)
         record.quality.push_back("no_leg_gap");
     }
     if (sil.failure) {

@@ -43,8 +43,11 @@ cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
   }
   if (silhouette && silhouette->cut_row) {
     cv::line(out, {0, *silhouette->cut_row}, {out.cols - 1, *silhouette->cut_row}, kCut, 1);
-    cv::putText(out, silhouette->cut_fixed ? "cut line (config)" : "cut line (leg gap)",
-                {8, *silhouette->cut_row - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, kCut, 1);
+    const char* label = silhouette->cut == Silhouette::Cut::kConfig    ? "cut line (config)"
+                        : silhouette->cut == Silhouette::Cut::kStature ? "cut line (no leg gap)"
+                                                                       : "cut line (leg gap)";
+    cv::putText(out, label, {8, *silhouette->cut_row - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, kCut,
+                1);
   }
   if (!analysis.skeleton.empty()) {
     out.setTo(kSkeleton, analysis.skeleton);

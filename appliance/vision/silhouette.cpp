@@ -1,5 +1,6 @@
 #include "appliance/vision/silhouette.hpp"
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
@@ -55,6 +56,9 @@ void SilhouetteOptions::check() const {
   }
   if (fixed_cut_row && *fixed_cut_row < 0) {
     fail("fixed_cut_row must not be negative");
+  }
+  if (!(cut_fraction_without_gap >= 0.3 && cut_fraction_without_gap <= 0.7)) {
+    fail("cut_fraction_without_gap must be in [0.3, 0.7] (the hips lie there)");
   }
 }
 
@@ -206,9 +210,14 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
   }
   if (options.fixed_cut_row) {
     s.cut_row = *options.fixed_cut_row;
-    s.cut_fixed = true;
+    s.cut = Silhouette::Cut::kConfig;
+  } else if (const auto gap = findLegGapTop(s.mask, s.bbox)) {
+    s.cut_row = *gap;
   } else {
-    s.cut_row = findLegGapTop(s.mask, s.bbox);
+    const int lowest = s.bbox.y + s.bbox.height - 1;
+    s.cut_row = lowest - static_cast<int>(
+                             std::lround(options.cut_fraction_without_gap * (s.bbox.height - 1)));
+    s.cut = Silhouette::Cut::kStature;
   }
   result.silhouette = std::move(s);
   return result;

@@ -21,6 +21,10 @@ struct SilhouetteOptions {
   double min_height_fraction = 0.25;  // a subject spans at least this of the image height
   int border_margin_px = 1;           // a subject this close to the left/right/top edge is cut off
   std::optional<int> fixed_cut_row;   // cut line fixed by config (px); unset = find the leg gap
+  // No leg gap (legs together, a skirt or a dress): the cut line this fraction of the
+  // subject's height above its lowest row. Surveys put the crotch at 0.45–0.49 of stature, so
+  // the torso still ends above the legs for nearly everyone.
+  double cut_fraction_without_gap = 0.52;
   void check() const;
 };
 
@@ -29,8 +33,13 @@ struct Silhouette {
   cv::Rect bbox;    // bounding box of the subject (px)
   double area = 0;  // px²
   cv::Point2d centroid;
-  std::optional<int> cut_row;  // first row not modelled; unset when no leg gap was found
-  bool cut_fixed = false;      // cut_row came from the configuration
+  enum class Cut {
+    kLegGap,   // the top of the gap between the legs
+    kConfig,   // fixed by the configuration
+    kStature,  // no leg gap: at cut_fraction_without_gap of the subject's height
+  };
+  std::optional<int> cut_row;  // first row not modelled; unset only for a failed silhouette
+  Cut cut = Cut::kLegGap;
 };
 
 // The outcome of a vision step: a value, or the step and reason it failed.
@@ -69,7 +78,8 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
 std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offset = {});
 
 // The row where the gap between the legs closes (the crotch), scanning up from the lowest
-// rows of the silhouette; nullopt when the legs show no gap.
+// rows of the silhouette; nullopt when the legs show no gap (extractSilhouette then cuts at
+// SilhouetteOptions::cut_fraction_without_gap).
 std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox);
 
 }  // namespace bodybooth::vision

@@ -138,12 +138,14 @@ Skeleton build(const BodyShape& b, Pose pose) {
                            {0.9 * sw, 0.95 * b.torso_half_depth, 0},
                            b.trousers,
                            b.trousers});
-  // Legs, feet apart.
+  // Legs, feet apart, or straight down and touching.
   const double leg_radius = 0.062 * k;
+  const double foot_x = b.feet_apart ? 0.13 * k : 0.9 * leg_radius;
+  const double hip_x = b.feet_apart ? 0.09 * k : 0.9 * leg_radius;
   for (int side : {-1, 1}) {
     sk.primitives.push_back({Primitive::Kind::Capsule,
-                             {side * 0.09 * k, 0, b.hip_height - 0.06 * k},
-                             {side * 0.13 * k, 0, leg_radius},
+                             {side * hip_x, 0, b.hip_height - 0.06 * k},
+                             {side * foot_x, 0, leg_radius},
                              {leg_radius, 0, 0},
                              b.trousers,
                              b.trousers});

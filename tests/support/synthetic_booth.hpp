@@ -58,6 +58,7 @@ struct BodyShape {
   double forearm_radius = 0.035;
   double torso_half_depth = 0.12;
   double hip_height = 0.90;
+  bool feet_apart = true;          // false: the legs stand together, no gap between them
   cv::Vec3b shirt{220, 220, 225};  // BGR
   cv::Vec3b skin{140, 165, 205};
   cv::Vec3b trousers{70, 100, 130};

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace bodybooth::vision {
 namespace {
@@ -27,6 +28,7 @@ TEST(SilhouetteTest, CleansFillsAndFindsTheLegGap) {
   EXPECT_EQ(r.silhouette->mask.at<uint8_t>(72, 97), 255);
   ASSERT_TRUE(r.silhouette->cut_row);
   EXPECT_EQ(*r.silhouette->cut_row, 140);
+  EXPECT_EQ(r.silhouette->cut, Silhouette::Cut::kLegGap);
   EXPECT_EQ(r.silhouette->bbox, cv::Rect(80, 40, 40, 180));
 }
 
@@ -35,7 +37,7 @@ TEST(SilhouetteTest, FixedCutLineWins) {
   o.fixed_cut_row = 150;
   const SilhouetteResult r = extractSilhouette(cleanMask(figure(), o), o);
   EXPECT_EQ(*r.silhouette->cut_row, 150);
-  EXPECT_TRUE(r.silhouette->cut_fixed);
+  EXPECT_EQ(r.silhouette->cut, Silhouette::Cut::kConfig);
 }
 
 TEST(SilhouetteTest, AChangedSceneIsNoSubject) {
@@ -85,15 +87,17 @@ TEST(SilhouetteTest, LegsTogetherHaveNoGap) {
   cv::Mat m = cv::Mat::zeros(240, 200, CV_8UC1);
   cv::rectangle(m, cv::Rect(80, 40, 40, 180), 255, cv::FILLED);
   EXPECT_FALSE(findLegGapTop(m, cv::Rect(80, 40, 40, 180)).has_value());
+  // The cut line then lies at cut_fraction_without_gap of the height above the lowest row.
+  SilhouetteOptions o;
+  o.cut_fraction_without_gap = 0.5;
+  const SilhouetteResult r = extractSilhouette(m, o);
+  ASSERT_FALSE(r.failure) << r.failure->reason;
+  ASSERT_TRUE(r.silhouette->cut_row);
+  EXPECT_EQ(*r.silhouette->cut_row, 219 - 90);  // rows 40…219: 179 px from top to bottom
+  EXPECT_EQ(r.silhouette->cut, Silhouette::Cut::kStature);
+  o.cut_fraction_without_gap = 0.8;
+  EXPECT_THROW(o.check(), std::invalid_argument);
 }
-
-}  // namespace
-}  // namespace bodybooth::vision
-
-#include <random>
-
-namespace bodybooth::vision {
-namespace {
 
 // Independent reference: the largest 8-connected component by pixel count, then every
 // background pixel not 4-connected to the image border filled.

@@ -147,5 +147,52 @@ TEST_P(SyntheticReconstructTest, LengthsGirthsAndJointsOfAnUnseenPerson) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, SyntheticReconstructTest, ::testing::Range(1u, 7u));
 
+// Legs standing together (or a skirt) show no gap between them: the appliance cuts at the
+// hips from the body's height and says so, and the host reconstructs the scan.
+TEST(SyntheticLegsTogetherTest, NoLegGapIsCutAtTheHipsAndReconstructed) {
+  synth::BodyShape shape = synth::randomShape(3);
+  shape.feet_apart = false;
+  const fs::path root =
+      fs::temp_directory_path() / ("bodybooth-synth-legs-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const cv::Size size(1280, 960);
+  synth::writeCapture(shape, root / "capture", size, 3);
+  std::vector<scan::StepError> errors;
+  const scan::Manifest m =
+      processCapture(loadCapture(root / "capture", errors), root / "scan", {}, errors);
+  for (const auto& e : m.errors)
+    ADD_FAILURE() << e.step << ": " << e.reason;
+  ASSERT_TRUE(m.ok());
+  const scan::View& front = m.views.at(scan::ViewId::Front);
+  EXPECT_NE(std::find(front.quality.begin(), front.quality.end(), "no_leg_gap"),
+            front.quality.end());
+  ASSERT_TRUE(front.cut_row);
+  // Between the tops of the legs and the bottom of the waist's band (0.56 × stature).
+  const synth::PinholeCamera camera = synth::frontCamera(size);
+  const double legs_top =
+      camera.project({0, 0, shape.hip_height - 0.06 * shape.stature / 1.72}).y();
+  const double waist_band = camera.project({0, 0, 0.56 * shape.stature}).y();
+  std::printf("cut row %.0f, legs from row %.0f, waist band from row %.0f\n", *front.cut_row,
+              legs_top, waist_band);
+  EXPECT_LT(*front.cut_row, legs_top);
+  EXPECT_GT(*front.cut_row, waist_band);
+
+  const std::map<std::string, camera::Camera> cameras = {
+      {"front", testing::toCamera(camera, "front")},
+      {"side", testing::toCamera(synth::sideCamera(size), "side")}};
+  ReconstructOptions options;
+  options.recon.section.torso_exponent = 2.0;
+  options.textured = false;
+  options.previews = false;
+  const ScanReport r = reconstructScan(root / "scan", cameras, options);
+  ASSERT_TRUE(r.ok) << r.error;
+  const double girth =
+      1000 * testing::ellipsePerimeter(0.95 * shape.shoulder_half_width, shape.torso_half_depth);
+  EXPECT_LT(std::abs(r.measurements.girths.at("chest").value_mm - girth), 20.0);
+  EXPECT_LT(std::abs(r.measurements.girths.at("waist").value_mm - girth), 20.0);
+  if (!HasFailure())
+    fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace bodybooth::pipeline
