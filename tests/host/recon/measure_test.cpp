@@ -36,24 +36,23 @@ Body cylinderBody(double armpit_height_m) {
   return body;
 }
 
-double circleGirthMm(double z) {
-  return 1000 * 2 * kPi * radiusAt(z);
+// The girth `name` was cut at `height_m` and reads the torso's perimeter there.
+void expectCutAt(const Measurements& m, const std::string& name, double height_m) {
+  const Girth& g = m.girths.at(name);
+  EXPECT_NEAR(g.height_m, height_m, 1e-9) << name;
+  EXPECT_NEAR(g.value_mm, 1000 * 2 * kPi * radiusAt(height_m), 0.5) << name;
 }
 
 TEST(MeasureTest, ChestAtNippleHeightWhenTheArmpitsAreHigher) {
-  const Measurements m = measure(cylinderBody(1.40));
-  const Girth& chest = m.girths.at("chest");
-  EXPECT_NEAR(chest.height_m, 0.72 * 1.80, 1e-9);
-  EXPECT_NEAR(chest.value_mm, circleGirthMm(0.72 * 1.80), 0.5);
+  expectCutAt(measure(cylinderBody(1.40)), "chest", 0.72 * 1.80);
 }
 
 TEST(MeasureTest, ChestBelowTheArmpitsWhenTheyAreLower) {
   // A person whose armpits lie at 0.70 × stature: the chest comes 25 mm below them.
   const Measurements m = measure(cylinderBody(1.26));
-  const Girth& chest = m.girths.at("chest");
-  EXPECT_NEAR(chest.height_m, 1.26 - 0.025, 1e-9);
-  EXPECT_NEAR(chest.value_mm, circleGirthMm(1.235), 0.5);
-  EXPECT_NE(chest.method.find("below the lower armpit"), std::string::npos) << chest.method;
+  expectCutAt(m, "chest", 1.26 - 0.025);
+  const std::string& method = m.girths.at("chest").method;
+  EXPECT_NE(method.find("below the lower armpit"), std::string::npos) << method;
 }
 
 TEST(MeasureTest, LengthsAreStraightLinesBetweenTheJoints) {
@@ -66,10 +65,7 @@ TEST(MeasureTest, LengthsAreStraightLinesBetweenTheJoints) {
 
 TEST(MeasureTest, WaistIsTheNarrowestCutInItsBand) {
   // The torso widens upwards, so the narrowest cut is the band's lowest, 0.56 × stature.
-  const Measurements m = measure(cylinderBody(1.40));
-  const Girth& waist = m.girths.at("waist");
-  EXPECT_NEAR(waist.height_m, 0.56 * 1.80, 1e-9);
-  EXPECT_NEAR(waist.value_mm, circleGirthMm(0.56 * 1.80), 0.5);
+  expectCutAt(measure(cylinderBody(1.40)), "waist", 0.56 * 1.80);
 }
 
 TEST(MeasureTest, ChestAboveTheTorsoIsAnError) {
