@@ -1,8 +1,10 @@
 #include "appliance/vision/silhouette.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace bodybooth::vision {
@@ -28,6 +30,33 @@ std::vector<Run> runsOfRow(const cv::Mat& mask, int y, int x0, int x1) {
     runs.push_back({begin, x});
   }
   return runs;
+}
+
+// The row spans (top first) of the sizeable pieces of `raw` when two or more of them together
+// span a person's height: a subject split by clothing the colour of the curtain. Empty
+// otherwise.
+std::vector<std::pair<int, int>> splitSubject(const cv::Mat& raw, const SilhouetteOptions& o) {
+  cv::Mat m = raw != 0;
+  if (o.open_px > 1) {
+    cv::morphologyEx(m, m, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, {o.open_px, o.open_px}));
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+  const double min_piece = 0.25 * o.min_area_fraction * static_cast<double>(raw.total());
+  std::vector<std::pair<int, int>> pieces;
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_piece) {
+      const int top = stats.at<int>(i, cv::CC_STAT_TOP);
+      pieces.emplace_back(top, top + stats.at<int>(i, cv::CC_STAT_HEIGHT) - 1);
+    }
+  }
+  std::sort(pieces.begin(), pieces.end());
+  if (pieces.size() < 2 || pieces.back().second - pieces.front().first + 1 <
+                               static_cast<int>(o.min_height_fraction * raw.rows)) {
+    return {};
+  }
+  return pieces;
 }
 
 }  // namespace
@@ -155,6 +184,15 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
   return std::nullopt;
 }
 
+// A person's height and arm span are about equal (0.95–1.06 in anthropometric surveys), so a
+// whole person is never much wider than tall, in any of the booth's poses.
+constexpr double kMinHeightToWidth = 0.85;
+
+std::string legsMissing(const cv::Rect& box) {
+  return ", and the silhouette is " + std::to_string(100 * box.height / box.width) +
+         " % as tall as wide: its legs are missing (trousers the colour of the curtain?)";
+}
+
 SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptions& options,
                                    double changed_fraction) {
   SilhouetteResult result;
@@ -169,6 +207,7 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
         "segmentation", "empty booth: no subject (largest region " +
                             std::to_string(static_cast<long>(s.area)) + " px, need " +
                             std::to_string(static_cast<long>(min_area)) + " px; image ≈ plate)"};
+    result.too_small = true;
     result.silhouette = std::move(s);
     return result;
   }
@@ -190,7 +229,10 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
     result.failure = StepFailure{
         "segmentation", "no subject: the largest region unlike the background plate is " +
                             std::to_string(s.bbox.height) + " px tall, a person at least " +
-                            std::to_string(min_height) + " px"};
+                            std::to_string(min_height) + " px" +
+                            (s.bbox.height < kMinHeightToWidth * s.bbox.width ? legsMissing(s.bbox)
+                                                                              : std::string())};
+    result.too_small = true;
     result.silhouette = std::move(s);
     return result;
   }
@@ -213,6 +255,8 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
     s.cut = Silhouette::Cut::kConfig;
   } else if (const auto gap = findLegGapTop(s.mask, s.bbox)) {
     s.cut_row = *gap;
+  } else if (!result.failure && s.bbox.height < kMinHeightToWidth * s.bbox.width) {
+    result.failure = StepFailure{"segmentation", "no gap between the legs" + legsMissing(s.bbox)};
   } else {
     const int lowest = s.bbox.y + s.bbox.height - 1;
     s.cut_row = lowest - static_cast<int>(
@@ -234,7 +278,22 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
                                                       static_cast<double>(raw.total()));
   cv::Mat cleaned = cleanMask(raw, options, region);
   refineBoundary(model, frame_bgr, segmentation, cleaned);
-  return extractSilhouette(cleaned, options, changed);
+  SilhouetteResult result = extractSilhouette(cleaned, options, changed);
+  if (result.too_small) {
+    // Is the subject in pieces? Look at the whole frame, not only the largest piece's region.
+    segment(model, frame_bgr, segmentation, raw);
+    const auto pieces = splitSubject(raw, options);
+    if (!pieces.empty()) {
+      std::string rows;
+      for (const auto& [top, bottom] : pieces)
+        rows += (rows.empty() ? "" : ", ") + std::to_string(top) + "–" + std::to_string(bottom);
+      result.failure->reason =
+          "the subject is in " + std::to_string(pieces.size()) + " pieces (rows " + rows +
+          "), none a whole person: clothing the colour of the curtain splits the silhouette "
+          "(ask for clothing unlike the curtain)";
+    }
+  }
+  return result;
 }
 
 }  // namespace bodybooth::vision

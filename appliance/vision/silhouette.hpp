@@ -49,11 +49,13 @@ struct StepFailure {
 };
 
 // The silhouette of a mask already cleaned by cleanMask() (and refined): its box, area,
-// centroid and cut line. Fails with "empty booth" when the subject is too small and "cut off"
-// when it touches the frame. The mask is shared, not copied.
+// centroid and cut line. Fails with "empty booth" when the subject is too small, "cut off"
+// when it touches the frame, and when it has no leg gap but is much wider than tall (the legs
+// are missing). The mask is shared, not copied.
 struct SilhouetteResult {
   std::optional<Silhouette> silhouette;
   std::optional<StepFailure> failure;
+  bool too_small = false;  // failed as too small or too short for a person
 };
 // `changed_fraction`: how much of the image differed from the plate before the clean-up
 // (more than max_area_fraction is no subject; 0 = unknown, the largest region decides).
@@ -67,7 +69,8 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
 
 // The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
 // (findSubjectRegion), segmentation and clean-up inside it, boundary refinement, then
-// extractSilhouette.
+// extractSilhouette. A subject too small for a person that lies in pieces across the frame
+// is reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options);

@@ -90,6 +90,33 @@ TEST_F(BadInputTest, EmptyBooth) {
   EXPECT_TRUE(hasError(m, "front view: segmentation", "empty booth")) << scan::toJson(m);
 }
 
+// Rows of the T-pose front view replaced by the empty booth's: clothing the colour of the
+// curtain there.
+void blendIntoTheCurtain(const fs::path& view, const fs::path& plate_file, int first_row,
+                         int last_row) {
+  cv::Mat img = cv::imread(view.string());
+  const cv::Mat plate = cv::imread(plate_file.string());
+  const cv::Rect band(0, first_row, img.cols, last_row - first_row + 1);
+  plate(band).copyTo(img(band));
+  cv::imwrite(view.string(), img);
+}
+
+TEST_F(BadInputTest, ShirtTheColourOfTheCurtainSplitsTheSubject) {
+  // The subject spans rows 354–892; the shirt below the arms vanishes, leaving the head and
+  // arms above and the two legs below.
+  blendIntoTheCurtain(image("tpose_front.jpg"), image("background_front.jpg"), 500, 700);
+  const scan::Manifest m = run();
+  EXPECT_TRUE(hasError(m, "front view: segmentation", "the subject is in 3 pieces (rows 353–500"))
+      << scan::toJson(m);
+  EXPECT_TRUE(hasError(m, "front view: segmentation", "clothing the colour of the curtain"));
+}
+
+TEST_F(BadInputTest, TrousersTheColourOfTheCurtainLoseTheLegs) {
+  blendIntoTheCurtain(image("tpose_front.jpg"), image("background_front.jpg"), 640, 959);
+  const scan::Manifest m = run();
+  EXPECT_TRUE(hasError(m, "front view: segmentation", "its legs are missing")) << scan::toJson(m);
+}
+
 TEST_F(BadInputTest, SubjectCutOffByTheFrame) {
   cv::Mat img = cv::imread(image("tpose_front.jpg").string());
   cv::Mat plate = cv::imread(image("background_front.jpg").string());

@@ -99,6 +99,19 @@ TEST(SilhouetteTest, LegsTogetherHaveNoGap) {
   EXPECT_THROW(o.check(), std::invalid_argument);
 }
 
+TEST(SilhouetteTest, NoLegGapAndWiderThanTallHasLostItsLegs) {
+  // Arms out, no legs below the trunk: 250 px wide, 100 px tall.
+  cv::Mat m = cv::Mat::zeros(240, 300, CV_8UC1);
+  cv::rectangle(m, cv::Rect(130, 60, 40, 100), 255, cv::FILLED);
+  cv::rectangle(m, cv::Rect(25, 60, 250, 15), 255, cv::FILLED);
+  const SilhouetteResult r = extractSilhouette(m, SilhouetteOptions{});
+  ASSERT_TRUE(r.failure);
+  EXPECT_EQ(r.failure->step, "segmentation");
+  EXPECT_NE(r.failure->reason.find("40 % as tall as wide: its legs are missing"), std::string::npos)
+      << r.failure->reason;
+  EXPECT_FALSE(r.silhouette->cut_row);
+}
+
 // Independent reference: the largest 8-connected component by pixel count, then every
 // background pixel not 4-connected to the image border filled.
 cv::Mat referenceClean(const cv::Mat& m) {
