@@ -24,6 +24,13 @@ Vec3 centreOf(const Slice& s) {
   return 0.25 * (s.corners[0] + s.corners[1] + s.corners[2] + s.corners[3]);
 }
 
+// The slice of a non-empty stack whose front-view row is nearest `row`.
+const Slice& nearestSlice(const std::vector<Slice>& slices, double row) {
+  return *std::min_element(slices.begin(), slices.end(), [&](const Slice& a, const Slice& b) {
+    return std::abs(a.image_coord - row) < std::abs(b.image_coord - row);
+  });
+}
+
 std::optional<Vec3> onPlane(const Camera& cam, const Vec2& pixel, const geom::Plane& plane) {
   const Camera::Ray r = cam.ray(pixel);
   const auto hit = geom::intersectLinePlane(plane, r.origin, r.at(1.0));
@@ -138,6 +145,8 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   } catch (const SliceError& e) {
     throw ReconError(e.what());
   }
+  body.armpit_height_m =
+      centreOf(nearestSlice(body.torso, std::max(l_armpit.y(), r_armpit.y()))).z();
   HorizontalSlicing head = torso;
   head.first_row = head_top.y() + 1.0;  // the top pixel row is a point, not a slice
   head.last_row = skullbase.y();
@@ -157,10 +166,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   const Vec2 l_shoulder = joint(in.front, "front", "l_shoulder");
   const Vec2 r_shoulder = joint(in.front, "front", "r_shoulder");
   const double shoulder_row = 0.5 * (l_shoulder.y() + r_shoulder.y());
-  const Slice& ref =
-      *std::min_element(body.torso.begin(), body.torso.end(), [&](const Slice& a, const Slice& b) {
-        return std::abs(a.image_coord - shoulder_row) < std::abs(b.image_coord - shoulder_row);
-      });
+  const Slice& ref = nearestSlice(body.torso, shoulder_row);
   const Vec3 v1 = 0.5 * (ref.corners[1] + ref.corners[2] - ref.corners[0] - ref.corners[3]);
   const Vec3 v2 = 0.5 * (ref.corners[2] + ref.corners[3] - ref.corners[0] - ref.corners[1]);
   Vec3 up = v1.cross(v2);  // n' (6.3.3)
@@ -269,14 +275,6 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     }
   }
   split = std::clamp<size_t>(split, 1, body.torso.size() - 2);
-  const double lower_armpit_row = std::max(l_armpit.y(), r_armpit.y());
-  body.armpit_height_m =
-      centreOf(*std::min_element(body.torso.begin(), body.torso.end(),
-                                 [&](const Slice& a, const Slice& b) {
-                                   return std::abs(a.image_coord - lower_armpit_row) <
-                                          std::abs(b.image_coord - lower_armpit_row);
-                                 }))
-          .z();
   body.joints["vl5"] = centreOf(body.torso[split]);
   body.joints["HumanoidRoot"] = centreOf(body.torso.back());
   Part skull{"skull", "skullbase", std::move(head_slices)};
