@@ -257,6 +257,11 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
     s.cut_row = *gap;
   } else if (!result.failure && s.bbox.height < kMinHeightToWidth * s.bbox.width) {
     result.failure = StepFailure{"segmentation", "no gap between the legs" + legsMissing(s.bbox)};
+  } else if (!result.failure && s.bbox.y + s.bbox.height >= cleaned.rows - margin) {
+    result.failure = StepFailure{
+        "segmentation",
+        "no gap between the legs, and the feet are below the frame: the cut line cannot be "
+        "placed from the body's height (step onto the marked spot, or fix silhouette.cut_row)"};
   } else {
     const int lowest = s.bbox.y + s.bbox.height - 1;
     s.cut_row = lowest - static_cast<int>(

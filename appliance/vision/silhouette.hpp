@@ -50,8 +50,9 @@ struct StepFailure {
 
 // The silhouette of a mask already cleaned by cleanMask() (and refined): its box, area,
 // centroid and cut line. Fails with "empty booth" when the subject is too small, "cut off"
-// when it touches the frame, and when it has no leg gap but is much wider than tall (the legs
-// are missing). The mask is shared, not copied.
+// when it touches the frame, and, when it has no leg gap, if it is much wider than tall (the
+// legs are missing) or its feet are below the frame (no height to place the cut line from).
+// The mask is shared, not copied.
 struct SilhouetteResult {
   std::optional<Silhouette> silhouette;
   std::optional<StepFailure> failure;

@@ -99,6 +99,22 @@ TEST(SilhouetteTest, LegsTogetherHaveNoGap) {
   EXPECT_THROW(o.check(), std::invalid_argument);
 }
 
+TEST(SilhouetteTest, NoLegGapAndFeetBelowTheFrameHasNoCutLine) {
+  // Legs together, the feet below the frame: the body's height is unknown.
+  cv::Mat m = cv::Mat::zeros(240, 200, CV_8UC1);
+  cv::rectangle(m, cv::Rect(80, 40, 40, 200), 255, cv::FILLED);
+  const SilhouetteResult r = extractSilhouette(m, SilhouetteOptions{});
+  ASSERT_TRUE(r.failure);
+  EXPECT_NE(r.failure->reason.find("the feet are below the frame"), std::string::npos)
+      << r.failure->reason;
+  EXPECT_FALSE(r.silhouette->cut_row);
+  // With a leg gap the feet may leave the frame: the gap places the cut line.
+  cv::rectangle(m, cv::Rect(95, 150, 10, 90), 0, cv::FILLED);
+  const SilhouetteResult gap = extractSilhouette(m, SilhouetteOptions{});
+  EXPECT_FALSE(gap.failure) << gap.failure->reason;
+  EXPECT_EQ(gap.silhouette->cut_row, 150);
+}
+
 TEST(SilhouetteTest, NoLegGapAndWiderThanTallHasLostItsLegs) {
   // Arms out, no legs below the trunk: 250 px wide, 100 px tall.
   cv::Mat m = cv::Mat::zeros(240, 300, CV_8UC1);
