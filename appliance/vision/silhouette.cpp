@@ -32,15 +32,18 @@ std::vector<Run> runsOfRow(const cv::Mat& mask, int y, int x0, int x1) {
   return runs;
 }
 
+// A morphological operation with a square element of `px` (odd; 1 = none), in place.
+void morphology(cv::Mat& m, cv::MorphTypes op, int px) {
+  if (px > 1)
+    cv::morphologyEx(m, m, op, cv::getStructuringElement(cv::MORPH_RECT, {px, px}));
+}
+
 // The row spans (top first) of the sizeable pieces of `raw` when two or more of them together
 // span a person's height: a subject split by clothing the colour of the curtain. Empty
 // otherwise.
 std::vector<std::pair<int, int>> splitSubject(const cv::Mat& raw, const SilhouetteOptions& o) {
   cv::Mat m = raw != 0;
-  if (o.open_px > 1) {
-    cv::morphologyEx(m, m, cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_RECT, {o.open_px, o.open_px}));
-  }
+  morphology(m, cv::MORPH_OPEN, o.open_px);
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
   const double min_piece = 0.25 * o.min_area_fraction * static_cast<double>(raw.total());
@@ -117,15 +120,8 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
     return out;
   }
   cv::Mat m = raw(roi) != 0;
-  if (options.open_px > 1) {
-    cv::morphologyEx(m, m, cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_RECT, {options.open_px, options.open_px}));
-  }
-  if (options.close_px > 1) {
-    cv::morphologyEx(
-        m, m, cv::MORPH_CLOSE,
-        cv::getStructuringElement(cv::MORPH_RECT, {options.close_px, options.close_px}));
-  }
+  morphology(m, cv::MORPH_OPEN, options.open_px);
+  morphology(m, cv::MORPH_CLOSE, options.close_px);
   // Filling the largest region's outer boundary also fills its holes.
   const std::vector<cv::Point> outline = largestRegionOutline(m, roi.tl());
   if (!outline.empty()) {
@@ -188,7 +184,11 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
 // whole person is never much wider than tall, in any of the booth's poses.
 constexpr double kMinHeightToWidth = 0.85;
 
+// What to add to a failure when the subject's box is much wider than a person is tall;
+// empty when it is not.
 std::string legsMissing(const cv::Rect& box) {
+  if (box.height >= kMinHeightToWidth * box.width)
+    return {};
   return ", and the silhouette is " + std::to_string(100 * box.height / box.width) +
          " % as tall as wide: its legs are missing (trousers the colour of the curtain?)";
 }
@@ -229,9 +229,7 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
     result.failure = StepFailure{
         "segmentation", "no subject: the largest region unlike the background plate is " +
                             std::to_string(s.bbox.height) + " px tall, a person at least " +
-                            std::to_string(min_height) + " px" +
-                            (s.bbox.height < kMinHeightToWidth * s.bbox.width ? legsMissing(s.bbox)
-                                                                              : std::string())};
+                            std::to_string(min_height) + " px" + legsMissing(s.bbox)};
     result.too_small = true;
     result.silhouette = std::move(s);
     return result;
@@ -255,8 +253,8 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
     s.cut = Silhouette::Cut::kConfig;
   } else if (const auto gap = findLegGapTop(s.mask, s.bbox)) {
     s.cut_row = *gap;
-  } else if (!result.failure && s.bbox.height < kMinHeightToWidth * s.bbox.width) {
-    result.failure = StepFailure{"segmentation", "no gap between the legs" + legsMissing(s.bbox)};
+  } else if (const std::string missing = legsMissing(s.bbox); !result.failure && !missing.empty()) {
+    result.failure = StepFailure{"segmentation", "no gap between the legs" + missing};
   } else if (!result.failure && s.bbox.y + s.bbox.height >= cleaned.rows - margin) {
     result.failure = StepFailure{
         "segmentation",
