@@ -60,6 +60,31 @@ std::optional<Vec2> atDistance(const std::vector<cv::Point>& path, size_t begin,
   return std::nullopt;
 }
 
+// The forearm's axis: a line fitted to the skeleton points after `elbow_at` whose distance
+// from the elbow estimate `e1` lies within [from, to] × L_low, directed away from the elbow.
+struct Axis {
+  Vec2 point, direction;
+};
+std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t elbow_at,
+                                const Vec2& e1, double lower_px, const TrackOptions& options) {
+  std::vector<cv::Point2f> points;
+  for (size_t i = elbow_at; i < skeleton.size(); ++i) {
+    const double d = (Vec2(skeleton[i].x, skeleton[i].y) - e1).norm();
+    if (d > options.forearm_axis_to * lower_px)
+      break;
+    if (d >= options.forearm_axis_from * lower_px)
+      points.emplace_back(skeleton[i]);
+  }
+  if (points.size() < 3)
+    return std::nullopt;
+  cv::Vec4f f;
+  cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
+  Vec2 direction(f[0], f[1]);
+  if (direction.dot(Vec2(points.back().x, points.back().y) - e1) < 0)
+    direction = -direction;
+  return Axis{Vec2(f[2], f[3]), direction};
+}
+
 TrackedJoint lost(const std::string& why) {
   return {JointState::Lost, 0, 0, why};
 }
@@ -143,9 +168,9 @@ void TrackOptions::check() const {
     throw std::invalid_argument("track options: max_hand_fraction must be in [1, 5]");
   if (!(max_reach_fraction >= 1 && max_reach_fraction <= 3))
     throw std::invalid_argument("track options: max_reach_fraction must be in [1, 3]");
-  if (!(elbow_refinement_min_bend_deg >= 0 && elbow_refinement_min_bend_deg <= 180)) {
+  if (!(forearm_axis_from >= 0 && forearm_axis_from < forearm_axis_to && forearm_axis_to <= 1)) {
     throw std::invalid_argument(
-        "track options: elbow_refinement_min_bend_deg must be in [0, 180] (180 = off)");
+        "track options: forearm_axis_from and forearm_axis_to must satisfy 0 ≤ from < to ≤ 1");
   }
 }
 
@@ -230,8 +255,9 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
         lost("the arm's skeleton is shorter than the upper arm");
     return out;
   }
-  const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
-  out.shoulder_joint = {JointState::Tracked, upper, coverage, ""};
+  // The shoulder's angle from E', until the elbow refinement below moves the elbow.
+  out.shoulder_joint = {JointState::Tracked, elevationDeg(arm.shoulder, *out.elbow, arm.outward),
+                        coverage, ""};
   const size_t elbow_at = at;
   auto noWrist = [&] {
     out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
@@ -240,30 +266,24 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
   if (!out.wrist)
     return noWrist();
-  // §5.5's elbow refinement where the arm bends: the skeleton cuts the bend's inner side, so
-  // the elbow moves from E' on it to C, halfway to the point B where the ray S → E' leaves
-  // the arm on the outer side; the wrist follows, at L_low from C. C stays on the ray: the
-  // shoulder's angle is kept.
-  const Vec2 e1 = *out.elbow;
-  const Vec2 along = (e1 - arm.shoulder).normalized();
-  const double bend = std::acos(std::clamp(along.dot((*out.wrist - e1).normalized()), -1.0, 1.0)) *
-                      180.0 / std::numbers::pi;
-  if (bend > options.elbow_refinement_min_bend_deg) {
-    Vec2 b = e1;
-    for (double t = 0.5; t <= arm.lower_px; t += 0.5) {
-      const Vec2 p = e1 + t * along;
-      const cv::Point q(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
-      if (!cv::Rect(0, 0, silhouette.cols, silhouette.rows).contains(q) ||
-          !silhouette.at<uint8_t>(q)) {
-        break;
-      }
-      b = p;
+  // The skeleton cuts the inner side of a bent elbow, so E' lies off the limbs' axes there
+  // (the thesis's §5.5 moves it along the ray S → E', which keeps the shoulder's angle). The
+  // forearm's skeleton between the bends is straight: the elbow is where its axis meets the
+  // circle of L_up about the shoulder, nearest E', and the wrist lies on that axis at L_low.
+  // A forearm axis that misses the circle (too short a skeleton there) keeps E'.
+  if (const auto axis = forearmAxis(out.skeleton, elbow_at, *out.elbow, arm.lower_px, options)) {
+    const Vec2 q = axis->point - arm.shoulder;
+    const double b = q.dot(axis->direction);
+    const double disc = b * b - (q.squaredNorm() - arm.upper_px * arm.upper_px);
+    if (disc >= 0) {
+      const Vec2 c1 = axis->point + (-b - std::sqrt(disc)) * axis->direction;
+      const Vec2 c2 = axis->point + (-b + std::sqrt(disc)) * axis->direction;
+      out.elbow = (c1 - *out.elbow).norm() <= (c2 - *out.elbow).norm() ? c1 : c2;
+      out.wrist = *out.elbow + arm.lower_px * axis->direction;
     }
-    out.elbow = 0.5 * (e1 + b);
-    out.wrist = atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px, at);
-    if (!out.wrist)
-      return noWrist();
   }
+  const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
+  out.shoulder_joint.angle_deg = upper;
   const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
   out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};
   const Vec2 end(tip.x, tip.y);

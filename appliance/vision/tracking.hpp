@@ -1,7 +1,8 @@
 // Joint tracking in one frame (thesis §7.2.1, §7.2.3): with the shoulders and the arm
-// lengths L_up, L_low and the hand length known from the scan, each arm's elbow lies on its
-// skeleton at L_up from the shoulder (moved off the inner side of a bend by §5.5's
-// E' → B → C), the wrist at L_low from the elbow, and the fingertip at the skeleton's end.
+// lengths L_up, L_low and the hand length known from the scan, each arm's elbow lies at L_up
+// from the shoulder (first on the skeleton, E', then on the forearm's axis, since the skeleton
+// cuts the inner side of a bend), the wrist at L_low from the elbow on that axis, and the
+// fingertip at the skeleton's end.
 // The skeleton is the path from the shoulder to the arm's end that keeps to the ridge of the
 // distance transform (a minimal path with cost 1 / (distance to the boundary + 1)), i.e. the
 // medial axis of the arm. The arm's end is the farthest end of the silhouette outwards of the
@@ -48,9 +49,11 @@ struct TrackOptions {
   // The arm's end lies at most this far from the shoulder along the arm, in arm lengths
   // (L_up + L_low + hand, from the scan).
   double max_reach_fraction = 1.3;
-  // §5.5's elbow refinement (E' → B → C) applies where the skeleton turns by more than this at
-  // the elbow: a corner of the skeleton, as T_angle = 165° makes one in the joint view.
-  double elbow_refinement_min_bend_deg = 15.0;
+  // The forearm's axis is fitted to its skeleton from this far from the first elbow estimate
+  // (on the skeleton at L_up from the shoulder) to this far, in fractions of L_low: the
+  // straight part between the elbow's bend and the wrist's.
+  double forearm_axis_from = 0.3;
+  double forearm_axis_to = 0.9;
   void check() const;  // throws std::invalid_argument naming the field
 };
 

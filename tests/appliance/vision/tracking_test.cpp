@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "tests/support/synthetic_booth.hpp"
 
@@ -14,10 +18,11 @@ namespace {
 
 class TrackArmTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    pose_.upper_elevation_deg = -40;
-    pose_.elbow_flexion_deg = 30;
-    pose_.wrist_bend_deg = 10;
+  void SetUp() override { pose(-40, 30, 10); }
+  void pose(double upper_deg, double elbow_deg, double wrist_deg) {
+    pose_.upper_elevation_deg = upper_deg;
+    pose_.elbow_flexion_deg = elbow_deg;
+    pose_.wrist_bend_deg = wrist_deg;
     pose_.palms_forward = true;
     const synth::PinholeCamera camera = synth::frontCamera({640, 480});
     rendered_ =
@@ -52,6 +57,30 @@ TEST_F(TrackArmTest, ACleanPoseGivesItsAngles) {
   expectTheArmsAngles(trackArm(rendered_.mask, arm_, {}), true);
 }
 
+// The skeleton cuts the inner side of a bent elbow: its point at L_up from the shoulder lies
+// off both limbs' axes. The elbow is found on the forearm's axis, at L_up from the shoulder.
+TEST_F(TrackArmTest, ABentElbowIsOnTheForearmsAxisNotOnTheSkeletonsInnerCut) {
+  pose(-20, 60, 0);
+  const ArmTrack t = trackArm(rendered_.mask, arm_, {});
+  expectTheArmsAngles(t, true);
+  ASSERT_TRUE(t.elbow && t.wrist);
+  std::vector<Eigen::Vector2d> on_skeleton;
+  for (const cv::Point& p : t.skeleton) {
+    if ((Eigen::Vector2d(p.x, p.y) - arm_.shoulder).norm() >= arm_.upper_px) {
+      on_skeleton.emplace_back(p.x, p.y);
+      break;
+    }
+  }
+  ASSERT_EQ(on_skeleton.size(), 1u);
+  const double skeleton_error = (on_skeleton[0] - joint("l_elbow")).norm();
+  const double elbow_error = (*t.elbow - joint("l_elbow")).norm();
+  std::printf("elbow %.2f px from the truth; the skeleton at L_up %.2f px\n", elbow_error,
+              skeleton_error);
+  EXPECT_LT(elbow_error, 1.5);
+  EXPECT_GT(skeleton_error, 2.0 * elbow_error);
+  EXPECT_LT((*t.wrist - joint("l_wrist")).norm(), 2.0);
+}
+
 // A flank straight under the shoulder, running down to the floor: far longer than the arm,
 // and not the arm.
 TEST_F(TrackArmTest, AFlankUnderTheShoulderIsNotTheArm) {
@@ -75,6 +104,31 @@ TEST_F(TrackArmTest, AHandOnSomethingLosesTheWrist) {
   EXPECT_EQ(t.wrist_joint.state, JointState::Lost);
   EXPECT_FALSE(t.wrist_joint.reason.empty());
   EXPECT_FALSE(t.fingertip.has_value());
+}
+
+// Options out of range are refused, naming the field.
+TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
+  auto refused = [](TrackOptions o, const char* field) {
+    try {
+      o.check();
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  TrackOptions o;
+  EXPECT_NO_THROW(o.check());
+  o.forearm_axis_from = 0.9;
+  refused(o, "forearm_axis_from");
+  o = {};
+  o.forearm_axis_to = 1.5;
+  refused(o, "forearm_axis_to");
+  o = {};
+  o.max_reach_fraction = 0.5;
+  refused(o, "max_reach_fraction");
+  o = {};
+  o.shoulder_margin_px = -1;
+  refused(o, "shoulder_margin_px");
 }
 
 }  // namespace

@@ -85,13 +85,14 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
   return out;
 }
 
-// Targets 5°, 5°, 8°. The ground truth's elbow is the rig's bone head, which sits at the
-// arm's lower contour when the elbow bends; the skeleton runs down the arm's middle.
+// Targets 5°, 5°, 8°; the sample's frames read 4.6°, 6.5°, 4.0° (5.0°, 7.8°, 4.4° through
+// the MJPEG file). The ground truth's elbow is the rig's bone head, which sits at the arm's
+// lower contour when the elbow bends; the forearm's axis runs down the arm's middle.
 // A reading 25° off is a joint the frame does not show reported as tracked (the hand on a
 // shadow, say): none may be.
 void expectTheFiguresReached(const AngleErrors& e) {
-  EXPECT_LT(e.rms[0], 7.0);
-  EXPECT_LT(e.rms[1], 10.0);
+  EXPECT_LT(e.rms[0], 5.5);
+  EXPECT_LT(e.rms[1], 8.5);
   EXPECT_LT(e.rms[2], 8.0);
   for (size_t j = 0; j < 3; ++j)
     EXPECT_LT(e.worst[j], 25.0) << vision::kJointNames[j];
