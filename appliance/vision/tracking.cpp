@@ -6,6 +6,8 @@
 #include <queue>
 #include <stdexcept>
 
+#include "common/geometry/lines.hpp"
+
 namespace bodybooth::vision {
 namespace {
 
@@ -60,22 +62,61 @@ std::optional<Vec2> atDistance(const std::vector<cv::Point>& path, size_t begin,
   return std::nullopt;
 }
 
+// The first elbow estimate E' on the arm's skeleton `path` (from the shoulder): the first point
+// at distance L_up from the shoulder. Where the skeleton cuts a sharp bend's inner side so
+// closely that it never gets that far, the farthest point within a path of 1.15 L_up (an
+// 8-connected path is up to 8 % longer than the line it follows), if that is at least
+// `min_fraction` × L_up away. Sets `index`; nullopt otherwise (the skeleton ends first, or
+// turns back too short: a foreshortened or hidden upper arm).
+std::optional<Vec2> firstElbow(const std::vector<cv::Point>& path, const Vec2& shoulder,
+                               double upper_px, double min_fraction, size_t& index) {
+  constexpr double kMaxPathFraction = 1.15;
+  double farthest = 0, walked = 0;
+  size_t farthest_at = 0;
+  for (size_t i = 1; i < path.size(); ++i) {
+    const Vec2 a(path[i - 1].x, path[i - 1].y), b(path[i].x, path[i].y);
+    const double da = (a - shoulder).norm(), db = (b - shoulder).norm();
+    if (db >= upper_px && da < upper_px) {
+      index = i;
+      return a + (upper_px - da) / std::max(db - da, 1e-9) * (b - a);
+    }
+    if (db > farthest) {
+      farthest = db;
+      farthest_at = i;
+    }
+    walked += (b - a).norm();
+    if (walked > kMaxPathFraction * upper_px) {
+      if (farthest < min_fraction * upper_px)
+        return std::nullopt;
+      index = farthest_at;
+      return Vec2(path[farthest_at].x, path[farthest_at].y);
+    }
+  }
+  return std::nullopt;
+}
+
 // The forearm's axis: a line fitted to the skeleton points after `elbow_at` whose distance
-// from the elbow estimate `e1` lies within [from, to] × L_low, directed away from the elbow.
+// from the elbow estimate `e1` lies within [from, to] × L_low (at least kMinAxisSpan × L_low
+// of them), directed away from the elbow.
+constexpr double kMinAxisSpan = 0.3;
 struct Axis {
   Vec2 point, direction;
 };
 std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t elbow_at,
                                 const Vec2& e1, double lower_px, const TrackOptions& options) {
   std::vector<cv::Point2f> points;
+  double last = 0;
   for (size_t i = elbow_at; i < skeleton.size(); ++i) {
     const double d = (Vec2(skeleton[i].x, skeleton[i].y) - e1).norm();
     if (d > options.forearm_axis_to * lower_px)
       break;
-    if (d >= options.forearm_axis_from * lower_px)
+    if (d >= options.forearm_axis_from * lower_px) {
       points.emplace_back(skeleton[i]);
+      last = d;
+    }
   }
-  if (points.size() < 3)
+  // A forearm mostly out of view (cut off, or pointing at the camera) gives no axis.
+  if (points.size() < 3 || last < (options.forearm_axis_from + kMinAxisSpan) * lower_px)
     return std::nullopt;
   cv::Vec4f f;
   cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
@@ -83,6 +124,51 @@ std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t e
   if (direction.dot(Vec2(points.back().x, points.back().y) - e1) < 0)
     direction = -direction;
   return Axis{Vec2(f[2], f[3]), direction};
+}
+
+// The upper arm's axis: a line fitted to the skeleton points before `elbow_at` whose distance
+// from the shoulder lies within [0.2, 0.7] × L_up (past the shoulder's junction with the
+// torso, before the elbow's bend), directed away from the shoulder.
+std::optional<Axis> upperArmAxis(const std::vector<cv::Point>& skeleton, size_t elbow_at,
+                                 const ArmModel& arm) {
+  std::vector<cv::Point2f> points;
+  for (size_t i = 0; i < elbow_at && i < skeleton.size(); ++i) {
+    const double d = (Vec2(skeleton[i].x, skeleton[i].y) - arm.shoulder).norm();
+    if (d >= 0.2 * arm.upper_px && d <= 0.7 * arm.upper_px)
+      points.emplace_back(skeleton[i]);
+  }
+  if (points.size() < 3)
+    return std::nullopt;
+  cv::Vec4f f;
+  cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
+  Vec2 direction(f[0], f[1]);
+  if (direction.dot(Vec2(points.back().x, points.back().y) - arm.shoulder) < 0)
+    direction = -direction;
+  return Axis{Vec2(f[2], f[3]), direction};
+}
+
+// Where `axis` meets the circle of `radius` about `centre`, the crossing nearer `near`;
+// nullopt when it misses the circle.
+std::optional<Vec2> onCircle(const Axis& axis, const Vec2& centre, double radius,
+                             const Vec2& near) {
+  const Vec2 q = axis.point - centre;
+  const double b = q.dot(axis.direction);
+  const double disc = b * b - (q.squaredNorm() - radius * radius);
+  if (disc < 0)
+    return std::nullopt;
+  const Vec2 c1 = axis.point + (-b - std::sqrt(disc)) * axis.direction;
+  const Vec2 c2 = axis.point + (-b + std::sqrt(disc)) * axis.direction;
+  return (c1 - near).norm() <= (c2 - near).norm() ? c1 : c2;
+}
+
+// Where two axes cross (2D line intersection, thesis 2.1.12–13); nullopt when they are
+// parallel.
+std::optional<Vec2> crossing(const Axis& a, const Axis& b) {
+  const auto x =
+      geom::intersectLines(a.point, a.point + a.direction, b.point, b.point + b.direction);
+  if (!x)
+    return std::nullopt;
+  return Vec2(x->point.x(), x->point.y());
 }
 
 TrackedJoint lost(const std::string& why) {
@@ -168,6 +254,12 @@ void TrackOptions::check() const {
     throw std::invalid_argument("track options: max_hand_fraction must be in [1, 5]");
   if (!(max_reach_fraction >= 1 && max_reach_fraction <= 3))
     throw std::invalid_argument("track options: max_reach_fraction must be in [1, 3]");
+  if (!(min_upper_fraction > 0 && min_upper_fraction <= 1))
+    throw std::invalid_argument("track options: min_upper_fraction must be in (0, 1]");
+  if (!(max_elbow_cross_cos >= 0 && max_elbow_cross_cos <= 1))
+    throw std::invalid_argument("track options: max_elbow_cross_cos must be in [0, 1]");
+  if (!(max_unrefined_turn_deg >= 0 && max_unrefined_turn_deg <= 180))
+    throw std::invalid_argument("track options: max_unrefined_turn_deg must be in [0, 180]");
   if (!(forearm_axis_from >= 0 && forearm_axis_from < forearm_axis_to && forearm_axis_to <= 1)) {
     throw std::invalid_argument(
         "track options: forearm_axis_from and forearm_axis_to must satisfy 0 ≤ from < to ≤ 1");
@@ -249,47 +341,71 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   const double coverage = std::clamp(far / expected, 0.0, 1.0);
 
   size_t at = 0;
-  out.elbow = atDistance(out.skeleton, 0, arm.shoulder, arm.upper_px, at);
+  out.elbow = firstElbow(out.skeleton, arm.shoulder, arm.upper_px, options.min_upper_fraction, at);
   if (!out.elbow) {
-    out.shoulder_joint = out.elbow_joint = out.wrist_joint =
-        lost("the arm's skeleton is shorter than the upper arm");
+    out.shoulder_joint = out.elbow_joint = out.wrist_joint = lost(
+        "the arm's skeleton does not reach L_up from the shoulder (the upper arm is "
+        "foreshortened, folded against the forearm or hidden)");
     return out;
   }
-  // The shoulder's angle from E', until the elbow refinement below moves the elbow.
-  out.shoulder_joint = {JointState::Tracked, elevationDeg(arm.shoulder, *out.elbow, arm.outward),
-                        coverage, ""};
   const size_t elbow_at = at;
-  auto noWrist = [&] {
-    out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
-    return out;
-  };
-  out.wrist = atDistance(out.skeleton, at, *out.elbow, arm.lower_px, at);
-  if (!out.wrist)
-    return noWrist();
+  const std::optional<Vec2> wrist_on_skeleton =
+      atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px, at);
   // The skeleton cuts the inner side of a bent elbow, so E' lies off the limbs' axes there
   // (the thesis's §5.5 moves it along the ray S → E', which keeps the shoulder's angle). The
   // forearm's skeleton between the bends is straight: the elbow is where its axis meets the
-  // circle of L_up about the shoulder, nearest E', and the wrist lies on that axis at L_low.
-  // A forearm axis that misses the circle (too short a skeleton there) keeps E'.
-  if (const auto axis = forearmAxis(out.skeleton, elbow_at, *out.elbow, arm.lower_px, options)) {
-    const Vec2 q = axis->point - arm.shoulder;
-    const double b = q.dot(axis->direction);
-    const double disc = b * b - (q.squaredNorm() - arm.upper_px * arm.upper_px);
-    if (disc >= 0) {
-      const Vec2 c1 = axis->point + (-b - std::sqrt(disc)) * axis->direction;
-      const Vec2 c2 = axis->point + (-b + std::sqrt(disc)) * axis->direction;
-      out.elbow = (c1 - *out.elbow).norm() <= (c2 - *out.elbow).norm() ? c1 : c2;
-      out.wrist = *out.elbow + arm.lower_px * axis->direction;
+  // circle of L_up about the shoulder, nearest E'. That crossing is ill-conditioned where the
+  // forearm runs across the circle's radius (flexion near 90°): there the elbow is where the
+  // forearm's axis crosses the upper arm's (the skeleton's line from the shoulder to E', away
+  // from both bends). The wrist lies on the forearm's axis at L_low. Without a forearm axis
+  // (too little forearm in view) the elbow stays at E'.
+  const auto fore = forearmAxis(out.skeleton, elbow_at, *out.elbow, arm.lower_px, options);
+  if (fore) {
+    const Vec2 radial = (*out.elbow - arm.shoulder).normalized();
+    std::optional<Vec2> elbow;
+    if (std::abs(fore->direction.dot(radial)) >= options.max_elbow_cross_cos) {
+      elbow = onCircle(*fore, arm.shoulder, arm.upper_px, *out.elbow);
+    } else if (const auto upper = upperArmAxis(out.skeleton, elbow_at, arm)) {
+      elbow = crossing(*upper, *fore);
+    }
+    if (elbow)
+      out.elbow = elbow;
+  } else {
+    // Too little forearm for its axis: E' stands for the elbow only where the skeleton goes on
+    // nearly straight from it; past a sharp bend E' lies deep inside the bend, and the upper
+    // arm's angle is not known.
+    const Vec2 on = Vec2(out.skeleton.back().x, out.skeleton.back().y) - *out.elbow;
+    if (on.norm() >= 2.0) {
+      const Vec2 along = (*out.elbow - arm.shoulder).normalized();
+      const double turn =
+          std::acos(std::clamp(on.normalized().dot(along), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      if (turn > options.max_unrefined_turn_deg) {
+        out.shoulder_joint = out.elbow_joint = out.wrist_joint =
+            lost("the elbow bends sharply and too little forearm shows to place it");
+        return out;
+      }
     }
   }
   const double upper = elevationDeg(arm.shoulder, *out.elbow, arm.outward);
-  out.shoulder_joint.angle_deg = upper;
+  out.shoulder_joint = {JointState::Tracked, upper, coverage, ""};
+  if (!wrist_on_skeleton) {
+    out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
+    return out;
+  }
+  out.wrist = fore ? *out.elbow + arm.lower_px * fore->direction : *wrist_on_skeleton;
   const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
   out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};
   const Vec2 end(tip.x, tip.y);
   const double hand = (end - *out.wrist).norm();
   if (hand < options.min_hand_fraction * arm.hand_px || reach < arm.upper_px) {
     out.wrist_joint = lost("the hand is not seen beyond the wrist");
+    return out;
+  }
+  // The arm's piece of the silhouette ends at the shoulder's column: a hand that reaches
+  // inwards of it (towards the head) is cut off there, and its end is not the fingertip.
+  const int inner_column = arm.outward > 0 ? side.x : side.x + side.width - 1;
+  if (std::abs(tip.x - inner_column) <= 1) {
+    out.wrist_joint = lost("the hand reaches inwards of the shoulder: its fingertip is not seen");
     return out;
   }
   if (hand > options.max_hand_fraction * arm.hand_px || arm_end.hand_touches) {

@@ -1,8 +1,9 @@
 // Joint tracking in one frame (thesis §7.2.1, §7.2.3): with the shoulders and the arm
 // lengths L_up, L_low and the hand length known from the scan, each arm's elbow lies at L_up
 // from the shoulder (first on the skeleton, E', then on the forearm's axis, since the skeleton
-// cuts the inner side of a bend), the wrist at L_low from the elbow on that axis, and the
-// fingertip at the skeleton's end.
+// cuts the inner side of a bend; near 90° of flexion where the forearm's and the upper arm's
+// axes cross), the wrist at L_low from the elbow on the forearm's axis, and the fingertip at
+// the skeleton's end.
 // The skeleton is the path from the shoulder to the arm's end that keeps to the ridge of the
 // distance transform (a minimal path with cost 1 / (distance to the boundary + 1)), i.e. the
 // medial axis of the arm. The arm's end is the farthest end of the silhouette outwards of the
@@ -49,11 +50,23 @@ struct TrackOptions {
   // The arm's end lies at most this far from the shoulder along the arm, in arm lengths
   // (L_up + L_low + hand, from the scan).
   double max_reach_fraction = 1.3;
+  // Where the skeleton turns back at a sharp elbow before it is L_up from the shoulder, its
+  // farthest point is the first elbow estimate if at least this fraction of L_up away; a
+  // shorter upper arm is foreshortened or hidden, and lost.
+  double min_upper_fraction = 0.85;
+  // The elbow is where the forearm's axis meets the circle of L_up about the shoulder unless
+  // the axis crosses the circle's radius more steeply than this (|cos| below it: flexion
+  // within 60°–120° at 0.5), where the forearm's and the upper arm's axes cross instead.
+  double max_elbow_cross_cos = 0.5;
+  // Without a forearm axis (too little forearm in view), a skeleton that turns by more than
+  // this at E' leaves the elbow unplaced: the arm's joints are lost.
+  double max_unrefined_turn_deg = 45.0;
   // The forearm's axis is fitted to its skeleton from this far from the first elbow estimate
   // (on the skeleton at L_up from the shoulder) to this far, in fractions of L_low: the
-  // straight part between the elbow's bend and the wrist's.
+  // straight part between the elbow's bend and the wrist's (a bent hand's flesh begins
+  // before the wrist).
   double forearm_axis_from = 0.3;
-  double forearm_axis_to = 0.9;
+  double forearm_axis_to = 0.8;
   void check() const;  // throws std::invalid_argument naming the field
 };
 

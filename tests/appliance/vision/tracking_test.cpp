@@ -106,6 +106,51 @@ TEST_F(TrackArmTest, AHandOnSomethingLosesTheWrist) {
   EXPECT_FALSE(t.fingertip.has_value());
 }
 
+// Two people, the upper arm from 60° below to 20° above the horizontal, the elbow straight to
+// bent 120° (past the circle construction's ill-conditioned 90°), the hand bent down or up:
+// every shoulder and elbow is tracked within 3° and 5°, every wrist within 8° or lost with a
+// reason (a hand that reaches inwards of the shoulder is cut off by the arm's piece).
+TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
+  const synth::PinholeCamera camera = synth::frontCamera({640, 480});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  int wrists = 0;
+  for (const unsigned seed : {1u, 4u}) {
+    for (const double upper : {-60.0, -20.0, 20.0}) {
+      for (const double elbow : {0.0, 45.0, 90.0, 120.0}) {
+        for (const double wrist : {-15.0, 20.0}) {
+          synth::Pose pose;
+          pose.upper_elevation_deg = upper;
+          pose.elbow_flexion_deg = elbow;
+          pose.wrist_bend_deg = wrist;
+          pose.palms_forward = true;
+          const synth::Rendered r = synth::render(synth::randomShape(seed), pose, camera, plate, 2);
+          auto at = [&](const char* name) { return r.joints.at(name); };
+          ArmModel arm;
+          arm.shoulder = at("l_shoulder");
+          arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
+          arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
+          arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
+          const ArmTrack t = trackArm(r.mask, arm, {});
+          const std::string where = "seed " + std::to_string(seed) + ", pose " +
+                                    std::to_string(upper) + " / " + std::to_string(elbow) + " / " +
+                                    std::to_string(wrist);
+          ASSERT_EQ(t.shoulder_joint.state, JointState::Tracked) << where;
+          ASSERT_EQ(t.elbow_joint.state, JointState::Tracked) << where;
+          EXPECT_NEAR(t.shoulder_joint.angle_deg, upper, 3.0) << where;
+          EXPECT_NEAR(t.elbow_joint.angle_deg, elbow, 5.0) << where;
+          if (t.wrist_joint.state == JointState::Tracked) {
+            EXPECT_NEAR(t.wrist_joint.angle_deg, wrist, 8.0) << where;
+            ++wrists;
+          } else {
+            EXPECT_FALSE(t.wrist_joint.reason.empty()) << where;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GE(wrists, 40);  // of 48
+}
+
 // Options out of range are refused, naming the field.
 TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
   auto refused = [](TrackOptions o, const char* field) {
@@ -123,6 +168,15 @@ TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
   o = {};
   o.forearm_axis_to = 1.5;
   refused(o, "forearm_axis_to");
+  o = {};
+  o.min_upper_fraction = 0;
+  refused(o, "min_upper_fraction");
+  o = {};
+  o.max_elbow_cross_cos = 2;
+  refused(o, "max_elbow_cross_cos");
+  o = {};
+  o.max_unrefined_turn_deg = -1;
+  refused(o, "max_unrefined_turn_deg");
   o = {};
   o.max_reach_fraction = 0.5;
   refused(o, "max_reach_fraction");

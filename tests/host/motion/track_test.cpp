@@ -85,7 +85,7 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
   return out;
 }
 
-// Targets 5°, 5°, 8°; the sample's frames read 4.6°, 6.5°, 4.0° (5.0°, 7.8°, 4.4° through
+// Targets 5°, 5°, 8°; the sample's frames read 4.7°, 6.7°, 4.0° (5.0°, 7.7°, 4.6° through
 // the MJPEG file). The ground truth's elbow is the rig's bone head, which sits at the arm's
 // lower contour when the elbow bends; the forearm's axis runs down the arm's middle.
 // A reading 25° off is a joint the frame does not show reported as tracked (the hand on a
