@@ -424,6 +424,10 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
 
 namespace bodybooth::vision {
 
+Vec2 TrackingModel::neckBase() const {
+  return {neck.x(), 0.5 * (arms[0].shoulder.y() + arms[1].shoulder.y())};
+}
+
 TrackingModel TrackingModel::scaledTo(int frame_width) const {
   const double s = static_cast<double>(frame_width) / width;
   TrackingModel m = *this;
@@ -452,7 +456,7 @@ BodyTracker::BodyTracker(cv::Mat plate_bgr, TrackingModel model, TrackOptions op
     throw std::invalid_argument("tracking: the background plate is not an 8-bit colour image");
   if (model.width <= 0 || model.height <= 0)
     throw std::invalid_argument("tracking: the scan model has no image size");
-  const Vec2 up = model.head_top - model.neck;
+  const Vec2 up = model.head_top - model.neckBase();
   scan_tilt_ = std::atan2(up.x(), -up.y());
 }
 
@@ -502,8 +506,10 @@ BodyTrack BodyTracker::track(const cv::Mat& frame) {
   const cv::Mat& mask = out.silhouette;
   for (size_t a = 0; a < 2; ++a)
     out.arms[a] = trackArm(mask, model_.arms[a], options_);
-  // Head: the top of the silhouette within a head's width of the neck's column.
+  // Head: the top of the silhouette within a head's width of the neck's column, seen from the
+  // neck's base.
   const Vec2 neck = model_.neck;
+  const Vec2 base = model_.neckBase();
   const int half = static_cast<int>(std::lround(0.6 * (neck.y() - model_.head_top.y())));
   const int x0 = std::max(0, static_cast<int>(neck.x()) - half);
   const int x1 = std::min(mask.cols - 1, static_cast<int>(neck.x()) + half);
@@ -517,7 +523,7 @@ BodyTrack BodyTracker::track(const cv::Mat& frame) {
       }
     }
     if (n > 0) {
-      const double tilt = std::atan2(sum / n - neck.x(), neck.y() - y) - scan_tilt_;
+      const double tilt = std::atan2(sum / n - base.x(), base.y() - y) - scan_tilt_;
       out.head_tilt_deg = tilt * 180.0 / std::numbers::pi;
     }
   }

@@ -109,11 +109,14 @@ struct TrackingModel {
   Vec2 neck, head_top;
   int width = 0, height = 0;
   TrackingModel scaledTo(int frame_width) const;  // the same at another resolution
+  // The neck's base: the neck joint's column at the shoulders' height. The head leans
+  // sideways about it, as the cervical spine bends, not about the skull base.
+  Vec2 neckBase() const;
 };
 
-// One frame's tracking: both arms and the head's sideways lean about the neck joint against
-// the scan's (nullopt when the head is not found); `silhouette` is empty and every joint
-// lost (with the reason) when the frame shows no subject.
+// One frame's tracking: both arms and the head's sideways lean (the head top's direction
+// from the neck's base against the scan's; nullopt when the head is not found); `silhouette`
+// is empty and every joint lost (with the reason) when the frame shows no subject.
 struct BodyTrack {
   std::array<ArmTrack, 2> arms;  // left, right
   std::optional<double> head_tilt_deg;

@@ -35,7 +35,7 @@ struct TrackRequest {
 struct FrameAngles {
   std::string frame;                     // frame file name, or the video's frame number
   std::array<vision::ArmTrack, 2> arms;  // left, right (the subject's)
-  std::optional<double> head_tilt_deg;   // head top's sideways lean about the neck joint
+  std::optional<double> head_tilt_deg;   // head top's sideways lean about the neck's base
 };
 
 struct TrackResult {

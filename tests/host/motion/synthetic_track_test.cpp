@@ -108,7 +108,7 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
   }
   const double head_rms = std::sqrt(head_sq / kFrames);
   std::printf(" head tilt RMS %.2f°\n", head_rms);
-  EXPECT_LT(head_rms, 4.0);
+  EXPECT_LT(head_rms, 2.0);
   fs::remove_all(root);
 }
 

@@ -110,7 +110,7 @@ TEST_F(TrackTest, SampleSequenceAgainstTheGroundTruth) {
     worst_tilt = std::max(worst_tilt, std::abs(*f.head_tilt_deg));
   }
   std::printf("head tilt within %.1f° of upright\n", worst_tilt);
-  EXPECT_LT(worst_tilt, 5.0);
+  EXPECT_LT(worst_tilt, 3.5);
 
   std::ifstream csv(root_ / "sample/angles.csv");
   std::string header;
