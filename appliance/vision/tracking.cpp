@@ -95,13 +95,26 @@ std::optional<Vec2> firstElbow(const std::vector<cv::Point>& path, const Vec2& s
   return std::nullopt;
 }
 
+struct Axis {
+  Vec2 point, direction;
+};
+
+// A line fitted to `points` (at least 3; in path order), directed from `from` along them.
+std::optional<Axis> fitAxis(const std::vector<cv::Point2f>& points, const Vec2& from) {
+  if (points.size() < 3)
+    return std::nullopt;
+  cv::Vec4f f;
+  cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
+  Vec2 direction(f[0], f[1]);
+  if (direction.dot(Vec2(points.back().x, points.back().y) - from) < 0)
+    direction = -direction;
+  return Axis{Vec2(f[2], f[3]), direction};
+}
+
 // The forearm's axis: a line fitted to the skeleton points after `elbow_at` whose distance
 // from the elbow estimate `e1` lies within [from, to] × L_low (at least kMinAxisSpan × L_low
 // of them), directed away from the elbow.
 constexpr double kMinAxisSpan = 0.3;
-struct Axis {
-  Vec2 point, direction;
-};
 std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t elbow_at,
                                 const Vec2& e1, double lower_px, const TrackOptions& options) {
   std::vector<cv::Point2f> points;
@@ -116,14 +129,9 @@ std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t e
     }
   }
   // A forearm mostly out of view (cut off, or pointing at the camera) gives no axis.
-  if (points.size() < 3 || last < (options.forearm_axis_from + kMinAxisSpan) * lower_px)
+  if (last < (options.forearm_axis_from + kMinAxisSpan) * lower_px)
     return std::nullopt;
-  cv::Vec4f f;
-  cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
-  Vec2 direction(f[0], f[1]);
-  if (direction.dot(Vec2(points.back().x, points.back().y) - e1) < 0)
-    direction = -direction;
-  return Axis{Vec2(f[2], f[3]), direction};
+  return fitAxis(points, e1);
 }
 
 // The upper arm's axis: a line fitted to the skeleton points before `elbow_at` whose distance
@@ -137,14 +145,7 @@ std::optional<Axis> upperArmAxis(const std::vector<cv::Point>& skeleton, size_t 
     if (d >= 0.2 * arm.upper_px && d <= 0.7 * arm.upper_px)
       points.emplace_back(skeleton[i]);
   }
-  if (points.size() < 3)
-    return std::nullopt;
-  cv::Vec4f f;
-  cv::fitLine(points, f, cv::DIST_L2, 0, 0.01, 0.01);
-  Vec2 direction(f[0], f[1]);
-  if (direction.dot(Vec2(points.back().x, points.back().y) - arm.shoulder) < 0)
-    direction = -direction;
-  return Axis{Vec2(f[2], f[3]), direction};
+  return fitAxis(points, arm.shoulder);
 }
 
 // Where `axis` meets the circle of `radius` about `centre`, the crossing nearer `near`;
