@@ -47,16 +47,14 @@ void minimalPaths(const cv::Mat& region, cv::Point start, const cv::Mat& weight,
 }
 
 // The first point along `path` at Euclidean distance `r` from `from`, interpolated between
-// the two path points that bracket it, searching from index `begin`; sets `index`.
+// the two path points that bracket it, searching from index `begin`.
 std::optional<Vec2> atDistance(const std::vector<cv::Point>& path, size_t begin, const Vec2& from,
-                               double r, size_t& index) {
+                               double r) {
   for (size_t i = std::max<size_t>(begin, 1); i < path.size(); ++i) {
     const Vec2 a(path[i - 1].x, path[i - 1].y), b(path[i].x, path[i].y);
     const double da = (a - from).norm(), db = (b - from).norm();
     if (db >= r && da < r) {
-      const double t = (r - da) / std::max(db - da, 1e-9);
-      index = i;
-      return a + t * (b - a);
+      return a + (r - da) / std::max(db - da, 1e-9) * (b - a);
     }
   }
   return std::nullopt;
@@ -341,17 +339,17 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   const double reach = (Vec2(tip.x, tip.y) - arm.shoulder).norm();
   const double coverage = std::clamp(far / expected, 0.0, 1.0);
 
-  size_t at = 0;
-  out.elbow = firstElbow(out.skeleton, arm.shoulder, arm.upper_px, options.min_upper_fraction, at);
+  size_t elbow_at = 0;
+  out.elbow =
+      firstElbow(out.skeleton, arm.shoulder, arm.upper_px, options.min_upper_fraction, elbow_at);
   if (!out.elbow) {
     out.shoulder_joint = out.elbow_joint = out.wrist_joint = lost(
         "the arm's skeleton does not reach L_up from the shoulder (the upper arm is "
         "foreshortened, folded against the forearm or hidden)");
     return out;
   }
-  const size_t elbow_at = at;
   const std::optional<Vec2> wrist_on_skeleton =
-      atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px, at);
+      atDistance(out.skeleton, elbow_at, *out.elbow, arm.lower_px);
   // The skeleton cuts the inner side of a bent elbow, so E' lies off the limbs' axes there
   // (the thesis's §5.5 moves it along the ray S → E', which keeps the shoulder's angle). The
   // forearm's skeleton between the bends is straight: the elbow is where its axis meets the
