@@ -110,16 +110,23 @@ std::optional<Axis> fitAxis(const std::vector<cv::Point2f>& points, const Vec2& 
 }
 
 // The forearm's axis: a line fitted to the skeleton points after `elbow_at` whose distance
-// from the elbow estimate `e1` lies within [from, to] × L_low (at least kMinAxisSpan × L_low
-// of them), directed away from the elbow.
+// from the elbow estimate `e1` lies within [from, to] × L_low and at least end_margin × L_low
+// short of the farthest the skeleton gets (the medial axis veers towards the corners of an
+// end the arm's piece cuts off), at least kMinAxisSpan × L_low of them, directed away from
+// the elbow.
 constexpr double kMinAxisSpan = 0.3;
 std::optional<Axis> forearmAxis(const std::vector<cv::Point>& skeleton, size_t elbow_at,
                                 const Vec2& e1, double lower_px, const TrackOptions& options) {
+  double reach = 0;
+  for (size_t i = elbow_at; i < skeleton.size(); ++i)
+    reach = std::max(reach, (Vec2(skeleton[i].x, skeleton[i].y) - e1).norm());
+  const double to =
+      std::min(options.forearm_axis_to * lower_px, reach - options.forearm_end_margin * lower_px);
   std::vector<cv::Point2f> points;
   double last = 0;
   for (size_t i = elbow_at; i < skeleton.size(); ++i) {
     const double d = (Vec2(skeleton[i].x, skeleton[i].y) - e1).norm();
-    if (d > options.forearm_axis_to * lower_px)
+    if (d > to)
       break;
     if (d >= options.forearm_axis_from * lower_px) {
       points.emplace_back(skeleton[i]);
@@ -263,6 +270,8 @@ void TrackOptions::check() const {
     throw std::invalid_argument(
         "track options: forearm_axis_from and forearm_axis_to must satisfy 0 ≤ from < to ≤ 1");
   }
+  if (!(forearm_end_margin >= 0 && forearm_end_margin <= 0.5))
+    throw std::invalid_argument("track options: forearm_end_margin must be in [0, 0.5]");
 }
 
 double elevationDeg(const Vec2& a, const Vec2& b, int outward) {

@@ -67,6 +67,9 @@ struct TrackOptions {
   // before the wrist).
   double forearm_axis_from = 0.3;
   double forearm_axis_to = 0.8;
+  // …and no closer than this (fraction of L_low) to the farthest point of a skeleton that
+  // ends early, where the arm's piece is cut off (an arm over the head) or hidden.
+  double forearm_end_margin = 0.15;
   void check() const;  // throws std::invalid_argument naming the field
 };
 

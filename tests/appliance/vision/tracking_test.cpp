@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/support/synthetic_booth.hpp"
@@ -151,6 +152,40 @@ TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
   EXPECT_GE(wrists, 40);  // of 48
 }
 
+// An arm raised 60° with the forearm bent over the head: the arm's piece of the silhouette ends
+// at the shoulder's column, so the skeleton stops short of the wrist. Where the forearm's axis
+// was fitted up to that cut end, the shoulder read 9–19° off; now every reading is right or
+// lost.
+TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
+  const synth::PinholeCamera camera = synth::frontCamera({640, 480});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  for (const unsigned seed : {1u, 4u, 7u}) {
+    for (const double elbow : {75.0, 90.0}) {
+      synth::Pose pose;
+      pose.upper_elevation_deg = 60.0;
+      pose.elbow_flexion_deg = elbow;
+      pose.palms_forward = true;
+      const synth::Rendered r = synth::render(synth::randomShape(seed), pose, camera, plate, 2);
+      auto at = [&](const char* name) { return r.joints.at(name); };
+      ArmModel arm;
+      arm.shoulder = at("l_shoulder");
+      arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
+      arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
+      arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
+      const ArmTrack t = trackArm(r.mask, arm, {});
+      const std::string where = "seed " + std::to_string(seed) + ", elbow " + std::to_string(elbow);
+      for (const auto& [joint, truth, tolerance] :
+           {std::tuple{&t.shoulder_joint, 60.0, 3.0}, std::tuple{&t.elbow_joint, elbow, 5.0}}) {
+        if (joint->state == JointState::Tracked) {
+          EXPECT_NEAR(joint->angle_deg, truth, tolerance) << where;
+        } else {
+          EXPECT_FALSE(joint->reason.empty()) << where;
+        }
+      }
+    }
+  }
+}
+
 // Options out of range are refused, naming the field.
 TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
   auto refused = [](TrackOptions o, const char* field) {
@@ -177,6 +212,9 @@ TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
   o = {};
   o.max_unrefined_turn_deg = -1;
   refused(o, "max_unrefined_turn_deg");
+  o = {};
+  o.forearm_end_margin = 0.6;
+  refused(o, "forearm_end_margin");
   o = {};
   o.max_reach_fraction = 0.5;
   refused(o, "max_reach_fraction");
