@@ -17,6 +17,25 @@
 namespace bodybooth::vision {
 namespace {
 
+// A synthetic person in `pose`, filmed by the front camera at 640×480.
+synth::Rendered film(unsigned seed, const synth::Pose& pose) {
+  static const synth::PinholeCamera camera = synth::frontCamera({640, 480});
+  static const cv::Mat plate = synth::renderPlate(camera, 1);
+  return synth::render(synth::randomShape(seed), pose, camera, plate, 2);
+}
+
+// The subject's left arm (image right) as a scan gives it, from the projected joints.
+ArmModel leftArm(const synth::Rendered& r) {
+  auto at = [&](const char* name) { return r.joints.at(name); };
+  ArmModel arm;
+  arm.shoulder = at("l_shoulder");
+  arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
+  arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
+  arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
+  arm.outward = 1;
+  return arm;
+}
+
 class TrackArmTest : public ::testing::Test {
  protected:
   void SetUp() override { pose(-40, 30, 10); }
@@ -25,15 +44,8 @@ class TrackArmTest : public ::testing::Test {
     pose_.elbow_flexion_deg = elbow_deg;
     pose_.wrist_bend_deg = wrist_deg;
     pose_.palms_forward = true;
-    const synth::PinholeCamera camera = synth::frontCamera({640, 480});
-    rendered_ =
-        synth::render(synth::randomShape(7), pose_, camera, synth::renderPlate(camera, 1), 2);
-    auto at = [&](const char* name) { return rendered_.joints.at(name); };
-    arm_.shoulder = at("l_shoulder");
-    arm_.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
-    arm_.lower_px = (at("l_wrist") - at("l_elbow")).norm();
-    arm_.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
-    arm_.outward = 1;
+    rendered_ = film(7, pose_);
+    arm_ = leftArm(rendered_);
   }
   Eigen::Vector2d joint(const char* name) const { return rendered_.joints.at(name); }
   static cv::Point pixel(const Eigen::Vector2d& p) {
@@ -112,8 +124,6 @@ TEST_F(TrackArmTest, AHandOnSomethingLosesTheWrist) {
 // every shoulder and elbow is tracked within 3° and 5°, every wrist within 8° or lost with a
 // reason (a hand that reaches inwards of the shoulder is cut off by the arm's piece).
 TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
-  const synth::PinholeCamera camera = synth::frontCamera({640, 480});
-  const cv::Mat plate = synth::renderPlate(camera, 1);
   int wrists = 0;
   for (const unsigned seed : {1u, 4u}) {
     for (const double upper : {-60.0, -20.0, 20.0}) {
@@ -124,14 +134,8 @@ TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
           pose.elbow_flexion_deg = elbow;
           pose.wrist_bend_deg = wrist;
           pose.palms_forward = true;
-          const synth::Rendered r = synth::render(synth::randomShape(seed), pose, camera, plate, 2);
-          auto at = [&](const char* name) { return r.joints.at(name); };
-          ArmModel arm;
-          arm.shoulder = at("l_shoulder");
-          arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
-          arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
-          arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
-          const ArmTrack t = trackArm(r.mask, arm, {});
+          const synth::Rendered r = film(seed, pose);
+          const ArmTrack t = trackArm(r.mask, leftArm(r), {});
           const std::string where = "seed " + std::to_string(seed) + ", pose " +
                                     std::to_string(upper) + " / " + std::to_string(elbow) + " / " +
                                     std::to_string(wrist);
@@ -157,22 +161,14 @@ TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
 // was fitted up to that cut end, the shoulder read 9–19° off; now every reading is right or
 // lost.
 TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
-  const synth::PinholeCamera camera = synth::frontCamera({640, 480});
-  const cv::Mat plate = synth::renderPlate(camera, 1);
   for (const unsigned seed : {1u, 4u, 7u}) {
     for (const double elbow : {75.0, 90.0}) {
       synth::Pose pose;
       pose.upper_elevation_deg = 60.0;
       pose.elbow_flexion_deg = elbow;
       pose.palms_forward = true;
-      const synth::Rendered r = synth::render(synth::randomShape(seed), pose, camera, plate, 2);
-      auto at = [&](const char* name) { return r.joints.at(name); };
-      ArmModel arm;
-      arm.shoulder = at("l_shoulder");
-      arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
-      arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
-      arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
-      const ArmTrack t = trackArm(r.mask, arm, {});
+      const synth::Rendered r = film(seed, pose);
+      const ArmTrack t = trackArm(r.mask, leftArm(r), {});
       const std::string where = "seed " + std::to_string(seed) + ", elbow " + std::to_string(elbow);
       for (const auto& [joint, truth, tolerance] :
            {std::tuple{&t.shoulder_joint, 60.0, 3.0}, std::tuple{&t.elbow_joint, elbow, 5.0}}) {
