@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <sstream>
+#include <string_view>
 
 namespace bodybooth::exporter {
 namespace {
@@ -46,12 +46,22 @@ std::string vec(const Vec3& v) {
   return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
 }
 
-// Vectors of `n` components, `per_line` to a line, each line indented by `indent`.
+// Appends each piece in turn.
+template <typename... Pieces>
+void put(std::string& out, const Pieces&... pieces) {
+  (out.append(std::string_view(pieces)), ...);
+}
+
+void appendInt(std::string& out, int v) {
+  char buf[16];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, static_cast<size_t>(r.ptr - buf));
+}
+
+// Appends vectors of `n` components, `per_line` to a line, each line indented by `indent`.
 template <typename V>
-std::string array(const std::vector<V>& values, int n, int decimals, int per_line,
-                  const std::string& indent) {
-  std::string out;
-  out.reserve(values.size() * static_cast<size_t>(n) * (static_cast<size_t>(decimals) + 4));
+void appendArray(std::string& out, const std::vector<V>& values, int n, int decimals, int per_line,
+                 const std::string& indent) {
   for (size_t i = 0; i < values.size(); ++i) {
     if (i % static_cast<size_t>(per_line) == 0)
       out += indent;
@@ -61,7 +71,6 @@ std::string array(const std::vector<V>& values, int n, int decimals, int per_lin
     }
     out += (i + 1) % static_cast<size_t>(per_line) == 0 || i + 1 == values.size() ? '\n' : ' ';
   }
-  return out;
 }
 
 std::string quoted(const std::string& s) {
@@ -188,37 +197,47 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       {"r_wrist", {"r_wrist", "r_wrist", {"r_hand"}, {}}},
   };
   std::map<std::string, const Mesh*> by_segment;
-  for (const Mesh& m : meshes)
+  size_t bytes = 64 * 1024;  // the header and the hierarchy's text
+  for (const Mesh& m : meshes) {
     by_segment[m.segment] = &m;
+    // About 30 bytes per indented coordinate or normal, 20 per texture coordinate and 32 per
+    // triangle's indices.
+    bytes += 60 * m.vertices.size() + 20 * m.uv.size() + 32 * m.triangles.size();
+  }
 
-  std::ostringstream out;
-  out << "#VRML V2.0 utf8\n";
-  out << "# bodybooth body model: H-Anim 1.1 humanoid, metres, +Y up, +Z forwards, +X the\n"
-         "# subject's left, origin on the floor below the humanoid root.\n\n";
-  out << kProtos << "\n";
-  out << "WorldInfo {\n  title " << quoted("bodybooth " + info.title) << "\n  info [\n";
+  std::string out;
+  out.reserve(bytes);
+  put(out, "#VRML V2.0 utf8\n",
+      "# bodybooth body model: H-Anim 1.1 humanoid, metres, +Y up, +Z forwards, +X the\n"
+      "# subject's left, origin on the floor below the humanoid root.\n\n",
+      kProtos, "\n");
+  put(out, "WorldInfo {\n  title ", quoted("bodybooth " + info.title), "\n  info [\n");
   for (const std::string& note : info.notes)
-    out << "    " << quoted(note) << "\n";
-  out << "  ]\n}\n";
+    put(out, "    ", quoted(note), "\n");
+  put(out, "  ]\n}\n");
   const Vec3 head = frame.toHumanoid(body.joints.at("head_top"));
-  out << "NavigationInfo { type [ \"EXAMINE\" \"ANY\" ] }\n";
-  out << "Viewpoint { description \"front\" position " << num(0) << " " << num(0.55 * head.y())
-      << " " << num(3.3) << " }\n";
-  out << "Viewpoint { description \"side\" position " << num(3.3) << " " << num(0.55 * head.y())
-      << " " << num(0) << " orientation 0 1 0 1.5708 }\n\n";
+  put(out, "NavigationInfo { type [ \"EXAMINE\" \"ANY\" ] }\n");
+  put(out, "Viewpoint { description \"front\" position ", num(0), " ", num(0.55 * head.y()), " ",
+      num(3.3), " }\n");
+  put(out, "Viewpoint { description \"side\" position ", num(3.3), " ", num(0.55 * head.y()), " ",
+      num(0), " orientation 0 1 0 1.5708 }\n\n");
 
+  put(out, "DEF hanim_humanoid Humanoid {\n");
+  put(out, "  name ", quoted("bodybooth_" + info.title), "\n");
+  put(out, "  version \"1.1\"\n");
+  put(out, "  info [ \"humanoidVersion=1.1\" \"usageRestrictions=none\" ]\n");
+  put(out, "  humanoidBody [\n");
   std::vector<std::string> joint_order, segment_order;
-  std::ostringstream body_text;
   auto indent = [](int depth) { return std::string(static_cast<size_t>(2 * depth), ' '); };
   std::function<void(const std::string&, int)> writeJoint = [&](const std::string& name,
                                                                 int depth) {
     const JointNode& j = joints.at(name);
     joint_order.push_back(name);
     const std::string in = indent(depth);
-    body_text << in << "DEF hanim_" << name << " Joint {\n";
-    body_text << in << "  name " << quoted(name) << "\n";
-    body_text << in << "  center " << vec(frame.toHumanoid(body.joints.at(j.centre_of))) << "\n";
-    body_text << in << "  children [\n";
+    put(out, in, "DEF hanim_", name, " Joint {\n");
+    put(out, in, "  name ", quoted(name), "\n");
+    put(out, in, "  center ", vec(frame.toHumanoid(body.joints.at(j.centre_of))), "\n");
+    put(out, in, "  children [\n");
     for (const std::string& seg : j.segments) {
       const auto it = by_segment.find(seg);
       if (it == by_segment.end())
@@ -227,79 +246,72 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       segment_order.push_back(seg);
       const Vec3 origin = segmentOrigin(body, frame, seg);
       const std::string s = indent(depth + 2);
-      body_text << s << "DEF hanim_" << seg << " Segment {\n";
-      body_text << s << "  name " << quoted(seg) << "\n";
-      body_text << s << "  children [\n";
-      body_text << s << "    Transform {\n";
-      body_text << s << "      translation " << vec(origin) << "\n";
-      body_text << s << "      children [\n";
-      body_text << s << "        Shape {\n";
-      body_text << s << "          appearance Appearance {\n";
-      body_text << s << "            material Material { diffuseColor 0.80 0.64 0.55 }\n";
+      const std::string rows = s + "              ";
+      put(out, s, "DEF hanim_", seg, " Segment {\n");
+      put(out, s, "  name ", quoted(seg), "\n");
+      put(out, s, "  children [\n");
+      put(out, s, "    Transform {\n");
+      put(out, s, "      translation ", vec(origin), "\n");
+      put(out, s, "      children [\n");
+      put(out, s, "        Shape {\n");
+      put(out, s, "          appearance Appearance {\n");
+      put(out, s, "            material Material { diffuseColor 0.80 0.64 0.55 }\n");
       if (const auto tex = info.textures.find(seg); tex != info.textures.end()) {
-        body_text << s << "            texture ImageTexture { url " << quoted(tex->second)
-                  << " repeatS FALSE repeatT FALSE }\n";
+        put(out, s, "            texture ImageTexture { url ", quoted(tex->second),
+            " repeatS FALSE repeatT FALSE }\n");
       }
-      body_text << s << "          }\n";
-      body_text << s << "          geometry IndexedFaceSet {\n";
-      body_text << s << "            solid TRUE\n";
-      body_text << s << "            ccw TRUE\n";
-      body_text << s << "            creaseAngle 1.2\n";
-      body_text << s << "            coord Coordinate { point [\n";
+      put(out, s, "          }\n");
+      put(out, s, "          geometry IndexedFaceSet {\n");
+      put(out, s, "            solid TRUE\n");
+      put(out, s, "            ccw TRUE\n");
+      put(out, s, "            creaseAngle 1.2\n");
+      put(out, s, "            coord Coordinate { point [\n");
       std::vector<Vec3> local(m.vertices.size());
       for (size_t i = 0; i < local.size(); ++i)
         local[i] = m.vertices[i] - origin;
       // 0.1 mm: far below what two cameras at 3 m resolve.
-      body_text << array(local, 3, 4, 4, s + "              ");
-      body_text << s << "            ] }\n";
-      body_text << s << "            normal Normal { vector [\n";
-      body_text << array(m.normals, 3, 3, 4, s + "              ");
-      body_text << s << "            ] }\n";
-      body_text << s << "            normalPerVertex TRUE\n";
-      body_text << s << "            texCoord TextureCoordinate { point [\n";
-      body_text << array(m.uv, 2, 4, 6, s + "              ");
-      body_text << s << "            ] }\n";
-      body_text << s << "            coordIndex [\n";
-      std::string indices;
-      indices.reserve(m.triangles.size() * 24);
+      appendArray(out, local, 3, 4, 4, rows);
+      put(out, s, "            ] }\n");
+      put(out, s, "            normal Normal { vector [\n");
+      appendArray(out, m.normals, 3, 3, 4, rows);
+      put(out, s, "            ] }\n");
+      put(out, s, "            normalPerVertex TRUE\n");
+      put(out, s, "            texCoord TextureCoordinate { point [\n");
+      appendArray(out, m.uv, 2, 4, 6, rows);
+      put(out, s, "            ] }\n");
+      put(out, s, "            coordIndex [\n");
       for (size_t i = 0; i < m.triangles.size(); ++i) {
         if (i % 6 == 0)
-          indices += s + "              ";
+          out += rows;
         for (int c = 0; c < 3; ++c) {
-          indices += std::to_string(m.triangles[i][c]);
-          indices += ' ';
+          appendInt(out, m.triangles[i][c]);
+          out += ' ';
         }
-        indices += (i + 1) % 6 == 0 || i + 1 == m.triangles.size() ? "-1,\n" : "-1, ";
+        out += (i + 1) % 6 == 0 || i + 1 == m.triangles.size() ? "-1,\n" : "-1, ";
       }
-      body_text << indices;
-      body_text << s << "            ]\n";
-      body_text << s << "          }\n";
-      body_text << s << "        }\n";
-      body_text << s << "      ]\n";
-      body_text << s << "    }\n";
-      body_text << s << "  ]\n";
-      body_text << s << "}\n";
+      put(out, s, "            ]\n");
+      put(out, s, "          }\n");
+      put(out, s, "        }\n");
+      put(out, s, "      ]\n");
+      put(out, s, "    }\n");
+      put(out, s, "  ]\n");
+      put(out, s, "}\n");
     }
     for (const std::string& child : j.children)
       writeJoint(child, depth + 2);
-    body_text << in << "  ]\n";
-    body_text << in << "}\n";
+    put(out, in, "  ]\n");
+    put(out, in, "}\n");
   };
   writeJoint("HumanoidRoot", 2);
-
-  out << "DEF hanim_humanoid Humanoid {\n";
-  out << "  name " << quoted("bodybooth_" + info.title) << "\n";
-  out << "  version \"1.1\"\n";
-  out << "  info [ \"humanoidVersion=1.1\" \"usageRestrictions=none\" ]\n";
-  out << "  humanoidBody [\n" << body_text.str() << "  ]\n";
-  out << "  joints [";
+  put(out, "  ]\n");
+  put(out, "  joints [");
   for (const std::string& j : joint_order)
-    out << " USE hanim_" << j;
-  out << " ]\n  segments [";
-  for (const std::string& s : segment_order)
-    out << " USE hanim_" << s;
-  out << " ]\n}\n";
-  return out.str();
+    put(out, " USE hanim_", j);
+  put(out, " ]\n  segments [");
+  for (const std::string& seg : segment_order)
+    put(out, " USE hanim_", seg);
+  put(out, " ]\n}\n");
+  return out;
 }
 
 }  // namespace bodybooth::exporter
