@@ -1,8 +1,10 @@
 #include "host/recon/cross_section.hpp"
 
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 
 #include "host/recon/bspline.hpp"
 
@@ -12,6 +14,22 @@ namespace {
 // sgn(c) |c|^(2/n): the superellipse's parametric form.
 double power(double c, double n) {
   return std::copysign(std::pow(std::abs(c), 2.0 / n), c);
+}
+
+// The unit superellipse's samples (s, t) around the ring, the first at θ = π: the same for
+// every slice of one exponent, so they are computed once per thread for each exponent and
+// count (a body asks for two exponents).
+const std::vector<Eigen::Vector2d>& unitSuperellipse(double n, int points) {
+  thread_local std::map<std::pair<double, int>, std::vector<Eigen::Vector2d>> cache;
+  std::vector<Eigen::Vector2d>& samples = cache[{n, points}];
+  if (samples.empty()) {
+    samples.reserve(static_cast<size_t>(points));
+    for (int i = 0; i < points; ++i) {
+      const double theta = 2.0 * std::numbers::pi * i / points + std::numbers::pi;
+      samples.emplace_back(power(std::cos(theta), n), power(std::sin(theta), n));
+    }
+  }
+  return samples;
 }
 
 }  // namespace
@@ -45,10 +63,9 @@ std::vector<Vec3> crossSection(const std::array<Vec3, 4>& c, SectionModel model,
   // Bilinear map of the square [−1, 1]² onto the quadrilateral: (−1,−1) → C₁, (1,−1) → C₂,
   // (1, 1) → C₃, (−1, 1) → C₄. The superellipse touches the square's sides at their middles,
   // so its image touches the quadrilateral's sides there too.
-  for (int i = 0; i < points; ++i) {
-    const double theta = 2.0 * std::numbers::pi * i / points + std::numbers::pi;
-    const double s = power(std::cos(theta), exponent);
-    const double t = power(std::sin(theta), exponent);
+  for (const Eigen::Vector2d& st : unitSuperellipse(exponent, points)) {
+    const double s = st.x();
+    const double t = st.y();
     ring.push_back(0.25 * ((1 - s) * (1 - t) * c[0] + (1 + s) * (1 - t) * c[1] +
                            (1 + s) * (1 + t) * c[2] + (1 - s) * (1 + t) * c[3]));
   }
