@@ -52,6 +52,15 @@ void put(std::string& out, const Pieces&... pieces) {
   (out.append(std::string_view(pieces)), ...);
 }
 
+// Appends each line of `lines` (each ending in '\n') after `indent`.
+void putLines(std::string& out, const std::string& indent, std::string_view lines) {
+  while (!lines.empty()) {
+    const size_t end = lines.find('\n') + 1;
+    put(out, indent, lines.substr(0, end));
+    lines.remove_prefix(end);
+  }
+}
+
 void appendInt(std::string& out, int v) {
   char buf[16];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -222,10 +231,8 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
   put(out, "Viewpoint { description \"side\" position ", num(3.3), " ", num(0.55 * head.y()), " ",
       num(0), " orientation 0 1 0 1.5708 }\n\n");
 
-  put(out, "DEF hanim_humanoid Humanoid {\n");
-  put(out, "  name ", quoted("bodybooth_" + info.title), "\n");
-  put(out, "  version \"1.1\"\n");
-  put(out, "  info [ \"humanoidVersion=1.1\" \"usageRestrictions=none\" ]\n");
+  put(out, "DEF hanim_humanoid Humanoid {\n  name ", quoted("bodybooth_" + info.title), "\n");
+  put(out, "  version \"1.1\"\n  info [ \"humanoidVersion=1.1\" \"usageRestrictions=none\" ]\n");
   put(out, "  humanoidBody [\n");
   std::vector<std::string> joint_order, segment_order;
   auto indent = [](int depth) { return std::string(static_cast<size_t>(2 * depth), ' '); };
@@ -249,37 +256,43 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       const std::string rows = s + "              ";
       put(out, s, "DEF hanim_", seg, " Segment {\n");
       put(out, s, "  name ", quoted(seg), "\n");
-      put(out, s, "  children [\n");
-      put(out, s, "    Transform {\n");
+      putLines(out, s,
+               "  children [\n"
+               "    Transform {\n");
       put(out, s, "      translation ", vec(origin), "\n");
-      put(out, s, "      children [\n");
-      put(out, s, "        Shape {\n");
-      put(out, s, "          appearance Appearance {\n");
-      put(out, s, "            material Material { diffuseColor 0.80 0.64 0.55 }\n");
+      putLines(out, s,
+               "      children [\n"
+               "        Shape {\n"
+               "          appearance Appearance {\n"
+               "            material Material { diffuseColor 0.80 0.64 0.55 }\n");
       if (const auto tex = info.textures.find(seg); tex != info.textures.end()) {
         put(out, s, "            texture ImageTexture { url ", quoted(tex->second),
             " repeatS FALSE repeatT FALSE }\n");
       }
-      put(out, s, "          }\n");
-      put(out, s, "          geometry IndexedFaceSet {\n");
-      put(out, s, "            solid TRUE\n");
-      put(out, s, "            ccw TRUE\n");
-      put(out, s, "            creaseAngle 1.2\n");
-      put(out, s, "            coord Coordinate { point [\n");
+      putLines(out, s,
+               "          }\n"
+               "          geometry IndexedFaceSet {\n"
+               "            solid TRUE\n"
+               "            ccw TRUE\n"
+               "            creaseAngle 1.2\n"
+               "            coord Coordinate { point [\n");
       std::vector<Vec3> local(m.vertices.size());
       for (size_t i = 0; i < local.size(); ++i)
         local[i] = m.vertices[i] - origin;
       // 0.1 mm: far below what two cameras at 3 m resolve.
       appendArray(out, local, 3, 4, 4, rows);
-      put(out, s, "            ] }\n");
-      put(out, s, "            normal Normal { vector [\n");
+      putLines(out, s,
+               "            ] }\n"
+               "            normal Normal { vector [\n");
       appendArray(out, m.normals, 3, 3, 4, rows);
-      put(out, s, "            ] }\n");
-      put(out, s, "            normalPerVertex TRUE\n");
-      put(out, s, "            texCoord TextureCoordinate { point [\n");
+      putLines(out, s,
+               "            ] }\n"
+               "            normalPerVertex TRUE\n"
+               "            texCoord TextureCoordinate { point [\n");
       appendArray(out, m.uv, 2, 4, 6, rows);
-      put(out, s, "            ] }\n");
-      put(out, s, "            coordIndex [\n");
+      putLines(out, s,
+               "            ] }\n"
+               "            coordIndex [\n");
       for (size_t i = 0; i < m.triangles.size(); ++i) {
         if (i % 6 == 0)
           out += rows;
@@ -289,13 +302,14 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
         }
         out += (i + 1) % 6 == 0 || i + 1 == m.triangles.size() ? "-1,\n" : "-1, ";
       }
-      put(out, s, "            ]\n");
-      put(out, s, "          }\n");
-      put(out, s, "        }\n");
-      put(out, s, "      ]\n");
-      put(out, s, "    }\n");
-      put(out, s, "  ]\n");
-      put(out, s, "}\n");
+      putLines(out, s,
+               "            ]\n"
+               "          }\n"
+               "        }\n"
+               "      ]\n"
+               "    }\n"
+               "  ]\n"
+               "}\n");
     }
     for (const std::string& child : j.children)
       writeJoint(child, depth + 2);
