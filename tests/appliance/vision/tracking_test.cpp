@@ -161,6 +161,7 @@ TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
 // was fitted up to that cut end, the shoulder read 9–19° off; now every reading is right or
 // lost.
 TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
+  int shoulders = 0;
   for (const unsigned seed : {1u, 4u, 7u}) {
     for (const double elbow : {75.0, 90.0}) {
       synth::Pose pose;
@@ -170,6 +171,7 @@ TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
       const synth::Rendered r = film(seed, pose);
       const ArmTrack t = trackArm(r.mask, leftArm(r), {});
       const std::string where = "seed " + std::to_string(seed) + ", elbow " + std::to_string(elbow);
+      shoulders += t.shoulder_joint.state == JointState::Tracked;
       for (const auto& [joint, truth, tolerance] :
            {std::tuple{&t.shoulder_joint, 60.0, 3.0}, std::tuple{&t.elbow_joint, elbow, 5.0}}) {
         if (joint->state == JointState::Tracked) {
@@ -180,6 +182,10 @@ TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
       }
     }
   }
+  // Losing every reading is no answer: the three arms whose cut-off forearm still shows
+  // enough of its axis keep their shoulders.
+  std::printf("%d of 6 shoulders tracked\n", shoulders);
+  EXPECT_GE(shoulders, 3);
 }
 
 // Options out of range are refused, naming the field.
