@@ -43,6 +43,17 @@ vision::TrackingModel trackingModelOf(const v1::TrackingModel& m) {
   out.head_top = {m.head_top_x(), m.head_top_y()};
   out.width = static_cast<int>(m.width());
   out.height = static_cast<int>(m.height());
+  if (m.has_legs()) {
+    const v1::LegsBand& l = m.legs();
+    need(l.top_row() <= l.bottom_row() && l.bottom_row() < m.height(), "legs.top_row/bottom_row",
+         "must be rows of the image, top first");
+    need(std::isfinite(l.middle_x()) && l.middle_x() >= 0 && l.middle_x() < m.width(),
+         "legs.middle_x", "must be inside the image");
+    need(std::isfinite(l.width()) && l.width() > 0 && l.width() <= m.width(), "legs.width",
+         "must be a width in pixels");
+    out.legs = vision::RowBand{static_cast<int>(l.top_row()), static_cast<int>(l.bottom_row()),
+                               l.middle_x(), l.width()};
+  }
   return out;
 }
 
@@ -74,6 +85,8 @@ v1::TrackedFrame trackedFrameOf(uint64_t request_id, int index, int64_t sensor_t
   }
   f.set_head_found(track.head_tilt_deg.has_value());
   f.set_head_tilt_deg(track.head_tilt_deg.value_or(0.0));
+  f.set_legs_found(track.legs_shift_px.has_value());
+  f.set_legs_shift_px(track.legs_shift_px.value_or(0.0));
   return f;
 }
 

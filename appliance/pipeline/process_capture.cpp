@@ -1,5 +1,7 @@
 #include "appliance/pipeline/process_capture.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -205,6 +207,15 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     manifest.body[std::string(side) + "lower_arm_px"] = lengths->lower_px;
     manifest.body[std::string(side) + "hand_px"] = lengths->hand_px;
   }
+  // The legs' band of the front T-pose: tracking follows the body's sideways steps with it.
+  if (const auto it = outcomes.find(ViewId::Front); it != outcomes.end() && it->second.silhouette) {
+    if (const auto legs = vision::legsBandOf(*it->second.silhouette, options.joints)) {
+      manifest.body["legs_top_row_px"] = legs->top_row;
+      manifest.body["legs_bottom_row_px"] = legs->bottom_row;
+      manifest.body["legs_middle_px"] = legs->middle_x;
+      manifest.body["legs_width_px"] = legs->width;
+    }
+  }
 
   for (const ViewId v : scan::kAllViews) {
     scan::View& record = manifest.views[v];
@@ -270,6 +281,20 @@ vision::TrackingModel trackingModelOf(const scan::Manifest& m) {
   model.head_top = need("head_top");
   model.width = front.size.width;
   model.height = front.size.height;
+  // The legs' band is optional (scans made before it was measured track without it), but a
+  // band that is there must be whole and inside the image.
+  const std::array<std::string, 4> legs = {"legs_top_row_px", "legs_bottom_row_px",
+                                           "legs_middle_px", "legs_width_px"};
+  if (std::ranges::any_of(legs, [&](const std::string& k) { return m.body.contains(k); })) {
+    const double top = length(legs[0]), bottom = length(legs[1]);
+    if (!(top <= bottom && bottom < model.height && top == std::floor(top) &&
+          bottom == std::floor(bottom)))
+      throw std::invalid_argument(
+          "the body parameters legs_top_row_px and legs_bottom_row_px are not rows of the front "
+          "view");
+    model.legs = vision::RowBand{static_cast<int>(top), static_cast<int>(bottom), length(legs[2]),
+                                 length(legs[3])};
+  }
   return model;
 }
 

@@ -347,6 +347,17 @@ void JointOptions::check() const {
       throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");
     }
   }
+  if (!(legs_band_from > 0 && legs_band_from < legs_band_to && legs_band_to <= 0.35)) {
+    throw std::invalid_argument(
+        "joint options: legs_band_from and legs_band_to must satisfy 0 < from < to ≤ 0.35");
+  }
+}
+
+std::optional<RowBand> legsBandOf(const Silhouette& standing, const JointOptions& options) {
+  const int feet = standing.bbox.y + standing.bbox.height - 1;
+  const double h = standing.bbox.height;
+  return rowBand(standing.mask, feet - static_cast<int>(std::lround(options.legs_band_to * h)),
+                 feet - static_cast<int>(std::lround(options.legs_band_from * h)));
 }
 
 cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, double window) {

@@ -48,6 +48,11 @@ struct JointOptions {
   double wrist_window = 0.08;      // narrowest-slice search around the wrist (fraction of L_low)
   double max_arm_tilt_deg = 25.0;  // T-pose check: upper arm within this of horizontal
   double min_skeleton_px = 2.0;    // skeleton pixels lie at least this deep inside (px)
+  // The legs' band, the body's sideways reference for tracking: from this height above the
+  // feet to this height (fractions of H). Below the knees (at about 0.28 H), which hanging
+  // fingertips (at about 0.38 H) do not reach.
+  double legs_band_from = 0.18;
+  double legs_band_to = 0.26;
   void check() const;
 };
 
@@ -88,6 +93,10 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
                               const JointOptions& options, BodyParameters& body);
 // Side view: head top and the neck (narrowest slice below the head).
 ViewAnalysis analyseSideView(const Silhouette& silhouette, const JointOptions& options);
+
+// The legs' band of a standing view (the front T-pose): legs_band_from…legs_band_to of the
+// stature above the feet, and the silhouette's extent there. nullopt when it is cut off.
+std::optional<RowBand> legsBandOf(const Silhouette& standing, const JointOptions& options);
 
 // Wrist refinement (§5.5): the narrowest vertical slice near `wrist` (within ±window px,
 // `dir` pointing from the body outwards) that is a waist — thicker on both sides; `wrist`

@@ -131,6 +131,37 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
   return out;
 }
 
+std::optional<RowBand> rowBand(const cv::Mat& mask, int top_row, int bottom_row) {
+  if (top_row < 0 || bottom_row >= mask.rows || top_row > bottom_row)
+    return std::nullopt;
+  const int rows = bottom_row - top_row + 1;
+  // Only the regions that cross the whole band: a blob that ends inside it (a shadow on the
+  // wall, a hand's tip) is not the limbs the band is about.
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask.rowRange(top_row, bottom_row + 1) != 0,
+                                                 labels, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> crosses(static_cast<size_t>(n), 0);
+  for (int k = 1; k < n; ++k)
+    crosses[static_cast<size_t>(k)] = stats.at<int>(k, cv::CC_STAT_HEIGHT) == rows;
+  RowBand band{top_row, bottom_row, 0, 0};
+  for (int y = 0; y < rows; ++y) {
+    const int* row = labels.ptr<int>(y);
+    int first = 0;
+    while (first < mask.cols && !crosses[static_cast<size_t>(row[first])])
+      ++first;
+    int last = mask.cols - 1;
+    while (last > first && !crosses[static_cast<size_t>(row[last])])
+      --last;
+    if (first == mask.cols || first == 0 || last == mask.cols - 1)
+      return std::nullopt;
+    band.middle_x += 0.5 * (first + last);
+    band.width += last - first + 1;
+  }
+  band.middle_x /= rows;
+  band.width /= rows;
+  return band;
+}
+
 std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
   // Start a little above the feet, where two legs are two runs, and follow the background
   // run between them upwards until it closes.

@@ -86,4 +86,18 @@ std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offse
 // SilhouetteOptions::cut_fraction_without_gap).
 std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox);
 
+// A band of rows across a silhouette and what it spans there: the mean middle and the mean
+// width of the extent from each row's first to its last subject pixel (px, pixel centres).
+struct RowBand {
+  int top_row = 0, bottom_row = 0;  // inclusive
+  double middle_x = 0;
+  double width = 0;
+};
+
+// The extent across rows top_row…bottom_row of the regions of `mask` (CV_8U, nonzero =
+// subject) that cross all of them (within the band, 8-connected): the legs, not a blob that
+// ends inside the band. nullopt when there is none, when one touches the image's left or
+// right column (the band is cut off), or when the rows are not inside the image.
+std::optional<RowBand> rowBand(const cv::Mat& mask, int top_row, int bottom_row);
+
 }  // namespace bodybooth::vision

@@ -272,6 +272,8 @@ void TrackOptions::check() const {
   }
   if (!(forearm_end_margin >= 0 && forearm_end_margin <= 0.5))
     throw std::invalid_argument("track options: forearm_end_margin must be in [0, 0.5]");
+  if (!(max_legs_width_change > 0 && max_legs_width_change <= 1))
+    throw std::invalid_argument("track options: max_legs_width_change must be in (0, 1]");
 }
 
 double elevationDeg(const Vec2& a, const Vec2& b, int outward) {
@@ -447,8 +449,28 @@ TrackingModel TrackingModel::scaledTo(int frame_width) const {
   }
   m.neck *= s;
   m.head_top *= s;
+  if (legs) {
+    // Rows and columns as pixel centres: the band covers the same stretch of the image.
+    auto at = [s](double v) { return (v + 0.5) * s - 0.5; };
+    m.legs->top_row = static_cast<int>(std::lround(at(legs->top_row)));
+    m.legs->bottom_row =
+        std::max(m.legs->top_row, static_cast<int>(std::lround(at(legs->bottom_row))));
+    m.legs->middle_x = at(legs->middle_x);
+    m.legs->width = legs->width * s;
+  }
   m.width = frame_width;
   m.height = static_cast<int>(std::lround(height * s));
+  return m;
+}
+
+TrackingModel TrackingModel::shiftedBy(double dx) const {
+  TrackingModel m = *this;
+  for (ArmModel& a : m.arms)
+    a.shoulder.x() += dx;
+  m.neck.x() += dx;
+  m.head_top.x() += dx;
+  if (m.legs)
+    m.legs->middle_x += dx;
   return m;
 }
 
@@ -512,13 +534,22 @@ BodyTrack BodyTracker::track(const cv::Mat& frame) {
   }
   out.silhouette = s.silhouette->mask;
   const cv::Mat& mask = out.silhouette;
+  if (options_.follow_body && model_.legs) {
+    const RowBand& scan = *model_.legs;
+    const auto band = rowBand(mask, scan.top_row, scan.bottom_row);
+    if (band && std::abs(band->width / scan.width - 1) <= options_.max_legs_width_change) {
+      out.legs_shift_px = band->middle_x - scan.middle_x;
+      legs_shift_px_ = *out.legs_shift_px;
+    }
+  }
+  const TrackingModel model = model_.shiftedBy(legs_shift_px_);
   for (size_t a = 0; a < 2; ++a)
-    out.arms[a] = trackArm(mask, model_.arms[a], options_);
+    out.arms[a] = trackArm(mask, model.arms[a], options_);
   // Head: the top of the silhouette within a head's width of the neck's column, seen from the
   // neck's base.
-  const Vec2 neck = model_.neck;
-  const Vec2 base = model_.neckBase();
-  const int half = static_cast<int>(std::lround(0.6 * (neck.y() - model_.head_top.y())));
+  const Vec2 neck = model.neck;
+  const Vec2 base = model.neckBase();
+  const int half = static_cast<int>(std::lround(0.6 * (neck.y() - model.head_top.y())));
   const int x0 = std::max(0, static_cast<int>(neck.x()) - half);
   const int x1 = std::min(mask.cols - 1, static_cast<int>(neck.x()) + half);
   for (int y = 0; y < static_cast<int>(neck.y()) && !out.head_tilt_deg; ++y) {

@@ -70,6 +70,14 @@ struct TrackOptions {
   // …and no closer than this (fraction of L_low) to the farthest point of a skeleton that
   // ends early, where the arm's piece is cut off (an arm over the head) or hidden.
   double forearm_end_margin = 0.15;
+  // Move the scan's shoulders, neck and head top sideways with the legs' band (when the scan
+  // has one): a person who stands a step beside the scan's spot is measured about their own
+  // shoulders, not the scan's.
+  bool follow_body = true;
+  // A band whose width differs from the scan's by more than this fraction is not the legs
+  // alone (a hand or a bag beside them, another stance): that frame's shift is not measured,
+  // and the last measured one stands.
+  double max_legs_width_change = 0.25;
   void check() const;  // throws std::invalid_argument naming the field
 };
 
@@ -106,12 +114,15 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
 double elevationDeg(const Vec2& a, const Vec2& b, int outward);
 
 // What tracking needs of a person's scan: both arms (the subject's left, right), the neck
-// joint and the head top, in the pixels of a front-camera image of `width` columns.
+// joint, the head top and the legs' band (the body's sideways reference; absent in scans
+// made before it was measured), in the pixels of a front-camera image of `width` columns.
 struct TrackingModel {
   std::array<ArmModel, 2> arms;
   Vec2 neck, head_top;
+  std::optional<RowBand> legs;
   int width = 0, height = 0;
   TrackingModel scaledTo(int frame_width) const;  // the same at another resolution
+  TrackingModel shiftedBy(double dx) const;       // the body moved dx px sideways
   // The neck's base: the neck joint's column at the shoulders' height. The head leans
   // sideways about it, as the cervical spine bends, not about the skull base.
   Vec2 neckBase() const;
@@ -120,9 +131,13 @@ struct TrackingModel {
 // One frame's tracking: both arms and the head's sideways lean (the head top's direction
 // from the neck's base against the scan's; nullopt when the head is not found); `silhouette`
 // is empty and every joint lost (with the reason) when the frame shows no subject.
+//
+// The legs' sideways shift since the scan, when this frame measured it, moves the model's
+// shoulders (ArmTrack::shoulder); a frame that does not measure it keeps the last shift.
 struct BodyTrack {
   std::array<ArmTrack, 2> arms;  // left, right
   std::optional<double> head_tilt_deg;
+  std::optional<double> legs_shift_px;
   cv::Mat silhouette;
 };
 
@@ -144,6 +159,7 @@ class BodyTracker {
   SilhouetteOptions silhouette_;
   std::optional<BackgroundModel> background_;
   double scan_tilt_ = 0;
+  double legs_shift_px_ = 0;  // the last measured
 };
 
 }  // namespace bodybooth::vision

@@ -139,6 +139,13 @@ void fillTracking(wire::v1::StartTracking& t, const TrackingArgs& a) {
   w->set_neck_y(m.neck.y());
   w->set_head_top_x(m.head_top.x());
   w->set_head_top_y(m.head_top.y());
+  if (m.legs) {
+    wire::v1::LegsBand* legs = w->mutable_legs();
+    legs->set_top_row(static_cast<uint32_t>(m.legs->top_row));
+    legs->set_bottom_row(static_cast<uint32_t>(m.legs->bottom_row));
+    legs->set_middle_x(m.legs->middle_x);
+    legs->set_width(m.legs->width);
+  }
   t.set_max_frames(a.frames);
   t.set_duration_ms(static_cast<uint32_t>(std::lround(a.seconds * 1000)));
 }

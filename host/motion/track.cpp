@@ -130,6 +130,7 @@ TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& opt
     }
     f.arms = std::move(t.arms);
     f.head_tilt_deg = t.head_tilt_deg;
+    f.legs_shift_px = t.legs_shift_px;
     const cv::Mat mask = t.silhouette;
     result.frames.push_back(std::move(f));
     if (req.overlays) {
@@ -147,7 +148,11 @@ TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& opt
   for (auto& f : result.frames) {
     nlohmann::json jf;
     jf["frame"] = f.frame;
-    jf["head_tilt_deg"] = f.head_tilt_deg ? nlohmann::json(*f.head_tilt_deg) : nlohmann::json();
+    auto optional = [](const std::optional<double>& v) {
+      return v ? nlohmann::json(*v) : nlohmann::json();
+    };
+    jf["head_tilt_deg"] = optional(f.head_tilt_deg);
+    jf["legs_shift_px"] = optional(f.legs_shift_px);
     for (int a = 0; a < 2; ++a) {
       vision::ArmTrack& arm = f.arms[static_cast<size_t>(a)];
       const char* arm_name = a == 0 ? "left" : "right";

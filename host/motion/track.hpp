@@ -1,7 +1,8 @@
 // `bodybooth-host track`: joint tracking in a video (thesis §7.2): every frame segmented
 // against the booth's background, both arms tracked with the shoulders and arm lengths of
-// a scan (vision/tracking.hpp), angles smoothed over time, and written as angles.csv,
-// angles.json (with confidences and the 2D joints) and an overlay PNG per frame.
+// a scan (vision/tracking.hpp) and moved sideways with the legs, angles smoothed over time,
+// and written as angles.csv, angles.json (with confidences, the 2D joints and the legs'
+// shift) and an overlay PNG per frame.
 //
 // The frames, the background and the scan may come at different resolutions of the same
 // camera (e.g. half-size video of a full-size scan): everything is scaled to the frames.
@@ -36,6 +37,7 @@ struct FrameAngles {
   std::string frame;                     // frame file name, or the video's frame number
   std::array<vision::ArmTrack, 2> arms;  // left, right (the subject's)
   std::optional<double> head_tilt_deg;   // head top's sideways lean about the neck's base
+  std::optional<double> legs_shift_px;   // the body's sideways shift since the scan
 };
 
 struct TrackResult {

@@ -38,7 +38,8 @@ TrackingLog::TrackingLog(fs::path dir) : dir_(std::move(dir)) {
     throw std::runtime_error(dir_.string() + ": " + ec.message());
   angles_ = openFile(dir_ / "angles.csv", "frame,arm,joint,angle_deg,state\n");
   try {
-    times_ = openFile(dir_ / "frames.csv", "frame,sensor_timestamp_ns,head_tilt_deg\n");
+    times_ =
+        openFile(dir_ / "frames.csv", "frame,sensor_timestamp_ns,head_tilt_deg,legs_shift_px\n");
   } catch (...) {
     std::fclose(angles_);
     throw;
@@ -80,13 +81,18 @@ void TrackingLog::add(const wire::v1::TrackedFrame& frame) {
     rows += line;
     lost += j.tracked() ? 0 : 1;
   }
-  char times[96];
-  if (frame.head_found() && std::isfinite(frame.head_tilt_deg()))
-    std::snprintf(times, sizeof times, "%u,%lld,%.2f\n", frame.index(),
-                  static_cast<long long>(frame.sensor_timestamp_ns()), frame.head_tilt_deg());
-  else
-    std::snprintf(times, sizeof times, "%u,%lld,\n", frame.index(),
-                  static_cast<long long>(frame.sensor_timestamp_ns()));
+  // Optional figures: empty when the frame did not measure them.
+  auto figure = [](bool found, double v) {
+    char text[32] = "";
+    if (found && std::isfinite(v))
+      std::snprintf(text, sizeof text, "%.2f", v);
+    return std::string(text);
+  };
+  char times[128];
+  std::snprintf(times, sizeof times, "%u,%lld,%s,%s\n", frame.index(),
+                static_cast<long long>(frame.sensor_timestamp_ns()),
+                figure(frame.head_found(), frame.head_tilt_deg()).c_str(),
+                figure(frame.legs_found(), frame.legs_shift_px()).c_str());
   if (std::fputs(rows.c_str(), angles_) < 0 || std::fputs(times, times_) < 0 ||
       std::fflush(angles_) != 0 || std::fflush(times_) != 0)
     throw std::runtime_error(dir_.string() + ": cannot write");

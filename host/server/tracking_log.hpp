@@ -1,7 +1,8 @@
 // A tracking run's angles on the host, written as a booth streams them (the booth's tracking
 // mode): DIR/angles.csv in the format of `bodybooth-host track` (frame,arm,joint,angle_deg,
-// state) and DIR/frames.csv (frame,sensor_timestamp_ns,head_tilt_deg). Each frame is flushed
-// as it arrives, so the files can be followed while the run goes on; close() syncs them.
+// state) and DIR/frames.csv (frame,sensor_timestamp_ns,head_tilt_deg,legs_shift_px; a figure
+// the frame did not measure is empty). Each frame is flushed as it arrives, so the files can
+// be followed while the run goes on; close() syncs them.
 #pragma once
 
 #include <cstdio>

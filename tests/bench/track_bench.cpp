@@ -30,11 +30,13 @@ const Sequence& sequence() {
     out.plate = cv::imread(dir + "/images/background_front.jpg");
     cv::resize(out.plate, out.plate, {640, 480}, 0, 0, cv::INTER_AREA);
     out.frame = cv::imread(dir + "/tracking/frames/f012.jpg");
-    // The sample's shoulders, arm lengths, neck and head top at half size (from its scan).
+    // The sample's shoulders, arm lengths, neck, head top and legs' band at half size (from
+    // its scan).
     out.model.arms[0] = {{344.5, 232.7}, 38.0, 40.2, 26.0, 1};
     out.model.arms[1] = {{293.5, 232.6}, 35.3, 38.6, 27.0, -1};
     out.model.neck = {319.8, 212.0};
     out.model.head_top = {321.2, 177.0};
+    out.model.legs = RowBand{378, 400, 319.1, 70.6};
     out.model.width = 640;
     out.model.height = 480;
     return out;

@@ -184,6 +184,15 @@ Skeleton build(const BodyShape& b, Pose pose) {
                              b.skin,
                              axes});
   }
+  // A step aside moves every point (a capsule's b is its other end; a cylinder's, its z range).
+  const Vec3 step(pose.sideways_m, 0, 0);
+  for (auto& [name, joint] : sk.joints)
+    joint += step;
+  for (Primitive& p : sk.primitives) {
+    p.a += step;
+    if (p.kind == Primitive::Kind::Capsule)
+      p.b += step;
+  }
   return sk;
 }
 

@@ -36,13 +36,15 @@ PinholeCamera sideCamera(cv::Size size);
 // turned down). The booth's poses: the T-pose (arms horizontal, palms down), the joint view
 // (upper arms 20° below horizontal, forearms 45° above, hands horizontal, palms forward) and
 // arms-side (the T-pose with palms forward). The head and neck may lean sideways about the
-// neck's base (positive: the head's top towards the subject's left).
+// neck's base (positive: the head's top towards the subject's left), and the whole person
+// may stand beside the booth's spot (positive: a step to the subject's left).
 struct Pose {
   double upper_elevation_deg = 0;
   double elbow_flexion_deg = 0;
   double wrist_bend_deg = 0;
   bool palms_forward = false;
   double head_tilt_deg = 0;
+  double sideways_m = 0;
   static const Pose TPose, JointView, ArmsSide;
 };
 

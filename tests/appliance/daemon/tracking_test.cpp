@@ -67,6 +67,35 @@ TEST(TrackingWireTest, TheModelIsReadAndEachBadFieldNamed) {
   EXPECT_EQ(refusal(bad), "tracking model: head_top must be above the neck");
 }
 
+TEST(TrackingWireTest, TheLegsBandIsOptionalAndChecked) {
+  EXPECT_FALSE(trackingModelOf(goodModel()).legs);
+  v1::TrackingModel m = goodModel();
+  v1::LegsBand* legs = m.mutable_legs();
+  legs->set_top_row(760);
+  legs->set_bottom_row(800);
+  legs->set_middle_x(639.5);
+  legs->set_width(140);
+  const auto band = trackingModelOf(m).legs;
+  ASSERT_TRUE(band);
+  EXPECT_EQ(band->top_row, 760);
+  EXPECT_EQ(band->bottom_row, 800);
+  EXPECT_DOUBLE_EQ(band->middle_x, 639.5);
+  EXPECT_DOUBLE_EQ(band->width, 140);
+
+  legs->set_bottom_row(960);
+  EXPECT_EQ(refusal(m),
+            "tracking model: legs.top_row/bottom_row must be rows of the image, top first");
+  legs->set_bottom_row(700);
+  EXPECT_EQ(refusal(m),
+            "tracking model: legs.top_row/bottom_row must be rows of the image, top first");
+  legs->set_bottom_row(800);
+  legs->set_middle_x(std::nan(""));
+  EXPECT_EQ(refusal(m), "tracking model: legs.middle_x must be inside the image");
+  legs->set_middle_x(639.5);
+  legs->set_width(0);
+  EXPECT_EQ(refusal(m), "tracking model: legs.width must be a width in pixels");
+}
+
 TEST(TrackingWireTest, LimitsAreRequired) {
   v1::StartTracking start;
   EXPECT_THROW(trackingLimitsOf(start), std::invalid_argument);
@@ -84,6 +113,7 @@ TEST(TrackingWireTest, AFrameCarriesSixJointsInOrder) {
   t.arms[0].elbow_joint = {vision::JointState::Tracked, 12.0, 0.8, ""};
   t.arms[1].wrist_joint = {vision::JointState::Lost, 0, 0, "hand against the body"};
   t.head_tilt_deg = 3.5;
+  t.legs_shift_px = -2.25;
   const v1::TrackedFrame f = trackedFrameOf(7, 3, 123456789, t);
   EXPECT_EQ(f.request_id(), 7u);
   EXPECT_EQ(f.index(), 3u);
@@ -101,6 +131,10 @@ TEST(TrackingWireTest, AFrameCarriesSixJointsInOrder) {
   EXPECT_EQ(f.joints(5).reason(), "hand against the body");
   EXPECT_TRUE(f.head_found());
   EXPECT_DOUBLE_EQ(f.head_tilt_deg(), 3.5);
+  EXPECT_TRUE(f.legs_found());
+  EXPECT_DOUBLE_EQ(f.legs_shift_px(), -2.25);
+  t.legs_shift_px.reset();
+  EXPECT_FALSE(trackedFrameOf(7, 4, 123456790, t).legs_found());
 }
 
 }  // namespace

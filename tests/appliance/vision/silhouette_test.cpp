@@ -32,6 +32,42 @@ TEST(SilhouetteTest, CleansFillsAndFindsTheLegGap) {
   EXPECT_EQ(r.silhouette->bbox, cv::Rect(80, 40, 40, 180));
 }
 
+// The figure's legs span columns 80…119 in rows 140…219: the middle is 99.5, the width 40.
+TEST(RowBandTest, TheExtentOfTheRegionsThatCrossTheBand) {
+  cv::Mat m = figure();
+  const auto legs = rowBand(m, 180, 200);
+  ASSERT_TRUE(legs);
+  EXPECT_EQ(legs->top_row, 180);
+  EXPECT_EQ(legs->bottom_row, 200);
+  EXPECT_DOUBLE_EQ(legs->middle_x, 99.5);
+  EXPECT_DOUBLE_EQ(legs->width, 40);
+
+  // A leg whose outer edge moves out by (y − 180) / 10 px: 10 rows by 1, one by 2. The
+  // middle moves half as far as the edge, averaged over the 21 rows.
+  cv::Mat leaning = figure();
+  for (int y = 180; y <= 200; ++y)
+    cv::line(leaning, {119, y}, {119 + (y - 180) / 10, y}, 255);
+  const auto lean = rowBand(leaning, 180, 200);
+  ASSERT_TRUE(lean);
+  EXPECT_NEAR(lean->width, 40 + 12 / 21.0, 1e-12);
+  EXPECT_NEAR(lean->middle_x, 99.5 + 6 / 21.0, 1e-12);
+
+  // A blob beside a leg that ends inside the band (a shadow on the wall, a fingertip) is not
+  // the legs; one that crosses it is.
+  cv::rectangle(m, cv::Rect(140, 170, 10, 20), 255, cv::FILLED);
+  EXPECT_DOUBLE_EQ(rowBand(m, 180, 200)->width, 40);
+  cv::rectangle(m, cv::Rect(140, 170, 10, 40), 255, cv::FILLED);
+  EXPECT_DOUBLE_EQ(rowBand(m, 180, 200)->width, 70);
+
+  // Cut off by the image's side, empty, or outside the image: no band.
+  cv::Mat cut = figure();
+  cv::rectangle(cut, cv::Rect(0, 150, 81, 60), 255, cv::FILLED);
+  EXPECT_FALSE(rowBand(cut, 180, 200));
+  EXPECT_FALSE(rowBand(figure(), 0, 20));
+  EXPECT_FALSE(rowBand(figure(), 230, 250));
+  EXPECT_FALSE(rowBand(figure(), 200, 180));
+}
+
 TEST(SilhouetteTest, FixedCutLineWins) {
   SilhouetteOptions o;
   o.fixed_cut_row = 150;

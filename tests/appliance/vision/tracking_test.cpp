@@ -12,16 +12,25 @@
 #include <tuple>
 #include <vector>
 
+#include "appliance/vision/joints.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::vision {
 namespace {
 
-// A synthetic person in `pose`, filmed by the front camera at 640×480.
+// The front camera at 640×480 and its empty booth.
+const synth::PinholeCamera& camera() {
+  static const synth::PinholeCamera c = synth::frontCamera({640, 480});
+  return c;
+}
+const cv::Mat& plate() {
+  static const cv::Mat p = synth::renderPlate(camera(), 1);
+  return p;
+}
+
+// A synthetic person in `pose`, filmed by the front camera.
 synth::Rendered film(unsigned seed, const synth::Pose& pose) {
-  static const synth::PinholeCamera camera = synth::frontCamera({640, 480});
-  static const cv::Mat plate = synth::renderPlate(camera, 1);
-  return synth::render(synth::randomShape(seed), pose, camera, plate, 2);
+  return synth::render(synth::randomShape(seed), pose, camera(), plate(), 2);
 }
 
 // The subject's left arm (image right) as a scan gives it, from the projected joints.
@@ -223,6 +232,79 @@ TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
   o = {};
   o.shoulder_margin_px = -1;
   refused(o, "shoulder_margin_px");
+  o = {};
+  o.max_legs_width_change = 0;
+  refused(o, "max_legs_width_change");
+}
+
+// A person scanned at the booth's spot, then filmed 3 cm to their left of it: the tracker
+// moves the scan's shoulders with the legs' band and reads the angles about them.
+TEST(BodyTrackerTest, TheShouldersFollowTheLegs) {
+  const synth::Rendered scan = film(4, synth::Pose::TPose);
+  TrackingModel model;
+  model.arms[0] = leftArm(scan);
+  auto at = [&](const char* name) { return scan.joints.at(name); };
+  model.arms[1] = {at("r_shoulder"), (at("r_elbow") - at("r_shoulder")).norm(),
+                   (at("r_wrist") - at("r_elbow")).norm(),
+                   (at("r_fingertip") - at("r_wrist")).norm(), -1};
+  model.neck = at("skullbase");
+  model.head_top = at("head_top");
+  model.width = 640;
+  model.height = 480;
+  Silhouette standing;
+  standing.mask = scan.mask;
+  standing.bbox = cv::boundingRect(scan.mask);
+  model.legs = legsBandOf(standing, {});
+  ASSERT_TRUE(model.legs);
+
+  synth::Pose pose;
+  pose.upper_elevation_deg = -60;
+  pose.elbow_flexion_deg = 20;
+  pose.palms_forward = true;
+  pose.sideways_m = 0.03;
+  const double step = camera().project({0.03, 0, 1}).x() - camera().project({0, 0, 1}).x();
+  const synth::Rendered aside = film(4, pose);
+
+  BodyTracker follows(plate(), model);
+  const BodyTrack t = follows.track(aside.image);
+  ASSERT_TRUE(t.legs_shift_px);
+  EXPECT_NEAR(*t.legs_shift_px, step, 0.5);
+  for (const ArmTrack& arm : t.arms) {
+    ASSERT_EQ(arm.shoulder_joint.state, JointState::Tracked) << arm.shoulder_joint.reason;
+    EXPECT_NEAR(arm.shoulder_joint.angle_deg, -60, 1.5);
+    EXPECT_NEAR(arm.elbow_joint.angle_deg, 20, 2.0);
+  }
+  ASSERT_TRUE(t.head_tilt_deg);
+  EXPECT_NEAR(*t.head_tilt_deg, 0, 1.0);
+  EXPECT_DOUBLE_EQ(t.arms[0].shoulder.x(), model.arms[0].shoulder.x() + *t.legs_shift_px);
+
+  // A bag beside the legs widens the band: that frame measures no shift, and the last one
+  // stands.
+  cv::Mat bag = aside.image.clone();
+  const cv::Rect legs =
+      cv::boundingRect(aside.mask.rowRange(model.legs->top_row, model.legs->bottom_row + 1));
+  cv::rectangle(bag, cv::Rect(legs.x + legs.width, model.legs->top_row - 10, legs.width / 2, 60),
+                cv::Scalar(40, 40, 160), cv::FILLED);
+  const BodyTrack with_bag = follows.track(bag);
+  EXPECT_FALSE(with_bag.legs_shift_px);
+  EXPECT_DOUBLE_EQ(with_bag.arms[0].shoulder.x(), t.arms[0].shoulder.x());
+
+  // Without following, the scan's shoulders stay put and the step shows in the angles.
+  TrackOptions fixed;
+  fixed.follow_body = false;
+  BodyTracker stays(plate(), model, fixed);
+  const BodyTrack s = stays.track(aside.image);
+  EXPECT_FALSE(s.legs_shift_px);
+  EXPECT_DOUBLE_EQ(s.arms[0].shoulder.x(), model.arms[0].shoulder.x());
+  for (size_t a = 0; a < 2; ++a)
+    std::printf(
+        "3 cm step (%.2f px), %s arm: shoulder %.2f°, elbow %.2f° following the legs; "
+        "%.2f°, %.2f° fixed (truth -60°, 20°)\n",
+        step, a == 0 ? "left" : "right", t.arms[a].shoulder_joint.angle_deg,
+        t.arms[a].elbow_joint.angle_deg, s.arms[a].shoulder_joint.angle_deg,
+        s.arms[a].elbow_joint.angle_deg);
+  std::printf("head tilt %.2f° following the legs, %.2f° fixed (truth 0°)\n", *t.head_tilt_deg,
+              s.head_tilt_deg.value_or(NAN));
 }
 
 }  // namespace

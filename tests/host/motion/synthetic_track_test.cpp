@@ -2,7 +2,8 @@
 // (tests/support/synthetic_booth.hpp) scanned in the booth at full size, then filmed by the
 // front camera at half size in random poses whose angles are known exactly: arms and a
 // sideways lean of the head, all in a plane parallel to the image, so that the image angles
-// are the pose's.
+// are the pose's, and standing up to 4 cm to either side of the spot where they were
+// scanned (a step that alone costs the fixed shoulders of the scan 5–6° RMS).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,6 +36,7 @@ synth::Pose randomPose(std::mt19937& rng) {
   p.wrist_bend_deg = uniform(-15, 30);
   p.palms_forward = true;
   p.head_tilt_deg = uniform(-20, 20);
+  p.sideways_m = uniform(-0.04, 0.04);
   return p;
 }
 
@@ -78,8 +80,15 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
 
   double sq[3] = {0, 0, 0};
   int readings[3] = {0, 0, 0};
-  double head_sq = 0;
+  double head_sq = 0, worst_shift = 0;
   for (size_t i = 0; i < poses.size(); ++i) {
+    // The legs' band moves as far in the image as the step at the body's depth.
+    const double shift =
+        camera.project({poses[i].sideways_m, 0, 1}).x() - camera.project({0, 0, 1}).x();
+    const auto& legs = result.frames[i].legs_shift_px;
+    EXPECT_TRUE(legs.has_value()) << "frame " << i << ": the legs' band was not measured";
+    if (legs)
+      worst_shift = std::max(worst_shift, std::abs(*legs - shift));
     const auto& tilt = result.frames[i].head_tilt_deg;
     EXPECT_TRUE(tilt.has_value()) << "frame " << i << ": no head";
     if (tilt)
@@ -107,8 +116,9 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
     EXPECT_LT(rms, targets[j]) << vision::kJointNames[j];
   }
   const double head_rms = std::sqrt(head_sq / kFrames);
-  std::printf(" head tilt RMS %.2f°\n", head_rms);
+  std::printf(" head tilt RMS %.2f°, step worst %.2f px off\n", head_rms, worst_shift);
   EXPECT_LT(head_rms, 2.0);
+  EXPECT_LT(worst_shift, 0.5);
   fs::remove_all(root);
 }
 

@@ -210,6 +210,18 @@ TEST_F(TrackTest, BadInputIsAClearError) {
   r = request(kSample / "tracking/frames", "x");
   r.scan_dir = scan;
   EXPECT_NE(message(r).find("no joint \"l_shoulder\""), std::string::npos) << message(r);
+  // A legs' band with a part missing, or rows that are not the front view's.
+  m = scan::readManifest(root_ / "scan");
+  ASSERT_TRUE(m.body.contains("legs_width_px"));
+  m.body.erase("legs_width_px");
+  scan::writeManifest(scan, m);
+  EXPECT_NE(message(r).find("no body parameter \"legs_width_px\""), std::string::npos)
+      << message(r);
+  m = scan::readManifest(root_ / "scan");
+  m.body["legs_bottom_row_px"] = 5000;
+  scan::writeManifest(scan, m);
+  EXPECT_NE(message(r).find("legs_bottom_row_px are not rows of the front view"), std::string::npos)
+      << message(r);
 }
 
 }  // namespace

@@ -38,6 +38,8 @@ v1::TrackedFrame frame(uint32_t index) {
   }
   f.set_head_found(index == 0);
   f.set_head_tilt_deg(2.0);
+  f.set_legs_found(index == 1);
+  f.set_legs_shift_px(-1.25);
   return f;
 }
 
@@ -57,7 +59,7 @@ TEST(TrackingLogTest, WritesEachFrameAsItArrives) {
   EXPECT_EQ(log.frames(), 2);
   EXPECT_EQ(log.lost(), 4);
   EXPECT_EQ(slurp(dir / "run/frames.csv"),
-            "frame,sensor_timestamp_ns,head_tilt_deg\n0,1000,2.00\n1,1001,\n");
+            "frame,sensor_timestamp_ns,head_tilt_deg,legs_shift_px\n0,1000,2.00,\n1,1001,,-1.25\n");
 
   v1::TrackedFrame short_frame = frame(2);
   short_frame.mutable_joints()->RemoveLast();
