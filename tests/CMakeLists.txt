@@ -185,7 +185,8 @@ if(BODYBOOTH_BUILD_HOST)
                    --video ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
                    --out ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1)
   set_tests_properties(cli.host_track_sample PROPERTIES FIXTURES_REQUIRED sample_scan
-                       FIXTURES_SETUP sample_angles PASS_REGULAR_EXPRESSION "40 frames tracked")
+                       FIXTURES_SETUP sample_angles
+                       PASS_REGULAR_EXPRESSION "the legs were seen in 40 of 40 frames")
 endif()
 
 if(BODYBOOTH_BUILD_BENCHMARKS)

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -15,6 +16,7 @@
 #include <iostream>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
@@ -352,6 +354,23 @@ int main(int argc, char** argv) {
       std::printf("%zu frames tracked, %d of %zu joint readings lost; written to %s\n",
                   r.frames.size(), r.lost_joints, 6 * r.frames.size(),
                   fs::absolute(track_req.out_dir).string().c_str());
+      // Where the person stood against the scan: the operator sees whether the shoulders
+      // followed the body.
+      std::vector<double> shifts;
+      for (const motion::FrameAngles& f : r.frames)
+        if (f.legs_shift_px)
+          shifts.push_back(*f.legs_shift_px);
+      if (shifts.empty()) {
+        std::printf(
+            "no legs' band measured (none seen, or the scan has none): the shoulders "
+            "stayed where the scan saw them\n");
+      } else {
+        const auto [lo, hi] = std::ranges::minmax(shifts);
+        std::printf(
+            "the legs were seen in %zu of %zu frames, %+.1f to %+.1f px sideways of the "
+            "scan's\n",
+            shifts.size(), r.frames.size(), lo, hi);
+      }
     }
     if (*animate) {
       const motion::AnimateResult r = motion::animateScan(anim);
