@@ -3,7 +3,8 @@
 // from the shoulder (first on the skeleton, E', then on the forearm's axis, since the skeleton
 // cuts the inner side of a bend; near 90° of flexion where the forearm's and the upper arm's
 // axes cross), the wrist at L_low from the elbow on the forearm's axis, and the fingertip at
-// the skeleton's end.
+// the skeleton's end. BodyTracker moves the scan's shoulders sideways in each frame with the
+// legs' band, so that a person who stands a step beside the scan's spot keeps their own.
 // The skeleton is the path from the shoulder to the arm's end that keeps to the ridge of the
 // distance transform (a minimal path with cost 1 / (distance to the boundary + 1)), i.e. the
 // medial axis of the arm. The arm's end is the farthest end of the silhouette outwards of the
