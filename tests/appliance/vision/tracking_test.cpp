@@ -1,6 +1,7 @@
 // One arm tracked in a synthetic person's exact silhouette (tests/support/synthetic_booth.hpp),
 // with the arm model taken from the projected joints: the angles of a clean pose, a flank that
-// runs from under the shoulder to the floor, and a hand that rests on something.
+// runs from under the shoulder to the floor, and a hand that rests on something. Then the
+// whole tracker on a rendered frame of a person who stands a step beside the scan's spot.
 #include "appliance/vision/tracking.hpp"
 
 #include <gtest/gtest.h>
