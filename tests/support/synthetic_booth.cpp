@@ -271,6 +271,10 @@ BodyShape randomShape(unsigned seed) {
   return b;
 }
 
+double sidewaysShiftPx(const PinholeCamera& camera, double metres) {
+  return camera.project({metres, 0, 1}).x() - camera.project({0, 0, 1}).x();
+}
+
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose) {
   return build(shape, pose).joints;
 }

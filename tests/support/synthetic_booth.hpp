@@ -82,6 +82,10 @@ cv::Mat renderPlate(const PinholeCamera& camera, unsigned noise_seed);
 Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
                 const cv::Mat& plate, unsigned noise_seed);
 
+// How far in `camera`'s image a step of `metres` to the subject's left (Pose::sideways_m)
+// moves the body (px; the body stands at the booth's spot, in a plane parallel to the image).
+double sidewaysShiftPx(const PinholeCamera& camera, double metres);
+
 // The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
 

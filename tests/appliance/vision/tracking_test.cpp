@@ -34,16 +34,20 @@ synth::Rendered film(unsigned seed, const synth::Pose& pose) {
   return synth::render(synth::randomShape(seed), pose, camera(), plate(), 2);
 }
 
-// The subject's left arm (image right) as a scan gives it, from the projected joints.
-ArmModel leftArm(const synth::Rendered& r) {
-  auto at = [&](const char* name) { return r.joints.at(name); };
+// An arm as a scan gives it, from the projected joints: the subject's left (image right,
+// prefix "l_") or right ("r_").
+ArmModel armOf(const synth::Rendered& r, const std::string& side) {
+  auto at = [&](const char* joint) { return r.joints.at(side + joint); };
   ArmModel arm;
-  arm.shoulder = at("l_shoulder");
-  arm.upper_px = (at("l_elbow") - at("l_shoulder")).norm();
-  arm.lower_px = (at("l_wrist") - at("l_elbow")).norm();
-  arm.hand_px = (at("l_fingertip") - at("l_wrist")).norm();
-  arm.outward = 1;
+  arm.shoulder = at("shoulder");
+  arm.upper_px = (at("elbow") - at("shoulder")).norm();
+  arm.lower_px = (at("wrist") - at("elbow")).norm();
+  arm.hand_px = (at("fingertip") - at("wrist")).norm();
+  arm.outward = side == "l_" ? 1 : -1;
   return arm;
+}
+ArmModel leftArm(const synth::Rendered& r) {
+  return armOf(r, "l_");
 }
 
 class TrackArmTest : public ::testing::Test {
@@ -243,13 +247,9 @@ TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
 TEST(BodyTrackerTest, TheShouldersFollowTheLegs) {
   const synth::Rendered scan = film(4, synth::Pose::TPose);
   TrackingModel model;
-  model.arms[0] = leftArm(scan);
-  auto at = [&](const char* name) { return scan.joints.at(name); };
-  model.arms[1] = {at("r_shoulder"), (at("r_elbow") - at("r_shoulder")).norm(),
-                   (at("r_wrist") - at("r_elbow")).norm(),
-                   (at("r_fingertip") - at("r_wrist")).norm(), -1};
-  model.neck = at("skullbase");
-  model.head_top = at("head_top");
+  model.arms = {armOf(scan, "l_"), armOf(scan, "r_")};
+  model.neck = scan.joints.at("skullbase");
+  model.head_top = scan.joints.at("head_top");
   model.width = 640;
   model.height = 480;
   Silhouette standing;
@@ -263,7 +263,7 @@ TEST(BodyTrackerTest, TheShouldersFollowTheLegs) {
   pose.elbow_flexion_deg = 20;
   pose.palms_forward = true;
   pose.sideways_m = 0.03;
-  const double step = camera().project({0.03, 0, 1}).x() - camera().project({0, 0, 1}).x();
+  const double step = synth::sidewaysShiftPx(camera(), pose.sideways_m);
   const synth::Rendered aside = film(4, pose);
 
   BodyTracker follows(plate(), model);

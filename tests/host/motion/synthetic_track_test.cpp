@@ -3,7 +3,7 @@
 // front camera at half size in random poses whose angles are known exactly: arms and a
 // sideways lean of the head, all in a plane parallel to the image, so that the image angles
 // are the pose's, and standing up to 4 cm to either side of the spot where they were
-// scanned (a step that alone costs the fixed shoulders of the scan 5–6° RMS).
+// scanned (with the scan's shoulders fixed in the image, a 3 cm step alone costs 5.8° RMS).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,9 +82,7 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
   int readings[3] = {0, 0, 0};
   double head_sq = 0, worst_shift = 0;
   for (size_t i = 0; i < poses.size(); ++i) {
-    // The legs' band moves as far in the image as the step at the body's depth.
-    const double shift =
-        camera.project({poses[i].sideways_m, 0, 1}).x() - camera.project({0, 0, 1}).x();
+    const double shift = synth::sidewaysShiftPx(camera, poses[i].sideways_m);
     const auto& legs = result.frames[i].legs_shift_px;
     EXPECT_TRUE(legs.has_value()) << "frame " << i << ": the legs' band was not measured";
     if (legs)
