@@ -55,6 +55,8 @@ segmentation:
   chroma_threshold: 8.0     # chromaticity distortion above this: subject
   booth_shadow: true        # discount the curtain's shadows
   coverage: 0.5             # boundary pixels: subject when the linear-mix coverage reaches this
+  contact_shadow_height: 0.08  # at the feet (this fraction of the body's height; 0 = off), a
+  contact_shadow_margin: 8.0   # boundary pixel a darkened floor explains by this much (DN) is floor
 silhouette:
   open_px: 3                # opening, then closing, square elements (odd; 1 = off)
   close_px: 3

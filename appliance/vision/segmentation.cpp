@@ -118,6 +118,12 @@ void SegmentationOptions::check() const {
   if (!(coverage > 0.f && coverage < 1.f)) {
     fail("coverage must be in (0, 1), got " + std::to_string(coverage));
   }
+  if (!(contact_shadow_height >= 0.f && contact_shadow_height <= 0.5f)) {
+    fail("contact_shadow_height must be in [0, 0.5], got " + std::to_string(contact_shadow_height));
+  }
+  if (!(contact_shadow_margin > 0.f && contact_shadow_margin < 442.f)) {
+    fail("contact_shadow_margin must be in (0, 442), got " + std::to_string(contact_shadow_margin));
+  }
   if (coarse_step_px < 1 || coarse_step_px > 16) {
     fail("coarse_step_px must be from 1 to 16, got " + std::to_string(coarse_step_px));
   }
@@ -334,9 +340,42 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
 }
 
 namespace {
+// The linear mix F = c S + (1 − c) E of a boundary pixel F, subject colour S and plate E.
+struct Mix {
+  float num = 0.f;  // (F − E)·(S − E): the coverage is num / den
+  float den = 0.f;  // |S − E|²
+};
+
+Mix mixOf(const cv::Vec3b& f, const cv::Vec3b& s, const cv::Vec3b& e) {
+  Mix m;
+  for (int c = 0; c < 3; ++c) {
+    const float se = static_cast<float>(s[c]) - e[c];
+    m.num += (static_cast<float>(f[c]) - e[c]) * se;
+    m.den += se * se;
+  }
+  return m;
+}
+
+// Is F the plate darkened (F ≈ αE, α < 1) rather than a mix of S and E, by more than
+// `margin`? Both are distances of F from a line through E: to the shadow line through the
+// origin, and to the mixing line towards S.
+bool darkenedPlate(const cv::Vec3b& f, const cv::Vec3b& e, const Mix& mix, float margin) {
+  const cv::Vec3f fv(f);
+  const cv::Vec3f ev(e);
+  const float fe = fv.dot(ev);
+  const float ee = ev.dot(ev);
+  if (!(fe < ee))
+    return false;  // not darker than the plate
+  const cv::Vec3f d = fv - ev;
+  const float off_mix = std::sqrt(std::max(d.dot(d) - mix.num * mix.num / mix.den, 0.f));
+  const float off_shadow = std::sqrt(std::max(fv.dot(fv) - fe * fe / ee, 0.f));
+  return off_mix - off_shadow > margin;
+}
+
 // refineBoundary() on (sub-)images of the same size; `mask` may be a view into a larger mask.
+// Rows from `shadow_row` on are tested for contact shadow.
 void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, float coverage,
-                      cv::Mat mask) {
+                      int shadow_row, float shadow_margin, cv::Mat mask) {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::Mat inner;
   cv::Mat outer;
@@ -374,17 +413,12 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
         continue;
       const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
       const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(y, x);
-      const cv::Vec3b sc = frame_bgr.at<cv::Vec3b>(s);
-      float num = 0.f;
-      float den = 0.f;
-      for (int c = 0; c < 3; ++c) {
-        const float se = static_cast<float>(sc[c]) - e[c];
-        num += (static_cast<float>(f[c]) - e[c]) * se;
-        den += se * se;
-      }
-      if (den < 1.f)
+      const Mix mix = mixOf(f, frame_bgr.at<cv::Vec3b>(s), e);
+      if (mix.den < 1.f)
         continue;  // subject colour ≈ background: no evidence either way
-      refined.at<uint8_t>(y, x) = num >= coverage * den ? 255 : 0;
+      const bool subject = mix.num >= coverage * mix.den &&
+                           !(y >= shadow_row && darkenedPlate(f, e, mix, shadow_margin));
+      refined.at<uint8_t>(y, x) = subject ? 255 : 0;
     }
   }
   refined.copyTo(mask);
@@ -406,7 +440,14 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
   const cv::Rect work =
       cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
       cv::Rect(cv::Point(0, 0), mask.size());
-  refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, mask(work));
+  // The feet: the lowest contact_shadow_height of the subject (none when 0).
+  const int feet = options.contact_shadow_height > 0.f
+                       ? box.y + box.height -
+                             static_cast<int>(std::lround(options.contact_shadow_height *
+                                                          static_cast<float>(box.height)))
+                       : mask.rows;
+  refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, feet - work.y,
+                   options.contact_shadow_margin, mask(work));
 }
 
 }  // namespace bodybooth::vision

@@ -30,8 +30,15 @@ struct SegmentationOptions {
   float alpha_high = 1.5f;        // α above: subject (brighter than any highlight)
   float chroma_threshold = 8.0f;  // CD above: subject (DN with a plate; b_i units when statistical)
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
-  float coverage = 0.5f;      // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
-  int refine_radius_px = 2;   // boundary band half-width for the coverage refinement (px)
+  float coverage = 0.5f;     // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
+  int refine_radius_px = 2;  // boundary band half-width for the coverage refinement (px)
+  // Where the feet meet the floor, the floor's shadow is darker than alpha_low allows. In the
+  // lowest contact_shadow_height of the subject's height, the refinement calls a boundary
+  // pixel floor when a darkened plate explains it better than the linear mix does, by more
+  // than contact_shadow_margin. 0.08: the ankle is at about 0.04 of stature, and a shoe's
+  // upper and the shadow beside the heel reach about twice that. 0 = off.
+  float contact_shadow_height = 0.08f;  // fraction of the subject's height (0–0.5)
+  float contact_shadow_margin = 8.0f;   // DN, as chroma_threshold in the plate form
   int coarse_step_px = 4;     // findSubjectRegion: the coarse pass samples every step-th px
   int region_margin_px = 24;  // findSubjectRegion: margin around the coarse subject (px)
   // Throws std::invalid_argument naming the first bad field.
@@ -96,7 +103,9 @@ const char* plateKernelName();
 
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
 // `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the
-// colour of the nearest interior pixel. Works only in a band around the boundary.
+// colour of the nearest interior pixel. Works only in a band around the boundary. At the
+// feet, a pixel that is the plate darkened (F ≈ αE, α < 1) rather than a mix is floor
+// shadow (contact_shadow_height).
 void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
                     const SegmentationOptions& options, cv::Mat& mask);
 

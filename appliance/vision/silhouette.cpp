@@ -187,19 +187,27 @@ std::optional<int> findLegGapTop(const cv::Mat& mask, const cv::Rect& bbox) {
   }
   for (int y = start - 1; y >= bbox.y; --y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
-    // The background run of this row that overlaps the previous gap.
+    // The background run of this row that overlaps the previous gap most: a notch in a leg's
+    // edge that ends a row higher is not the gap.
     int g0 = -1;
     int g1 = -1;
+    int overlap = 0;
     for (int x = gap_begin; x < gap_end; ++x) {
-      if (!row[x]) {
-        g0 = x;
-        while (g0 > x0 && !row[g0 - 1])
-          --g0;
-        g1 = x;
-        while (g1 < x1 && !row[g1])
-          ++g1;
-        break;
+      if (row[x])
+        continue;
+      int b = x;
+      while (b > x0 && !row[b - 1])
+        --b;
+      int e = x;
+      while (e < x1 && !row[e])
+        ++e;
+      const int shared = std::min(e, gap_end) - x;
+      if (shared > overlap) {
+        overlap = shared;
+        g0 = b;
+        g1 = e;
       }
+      x = e;
     }
     if (g0 < 0 || g0 <= x0 || g1 >= x1) {
       // Closed (or opened onto the outside, which is no gap between legs).

@@ -1,5 +1,6 @@
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/plate_kernel.hpp"
+#include "appliance/vision/silhouette.hpp"
 
 #include <gtest/gtest.h>
 
@@ -113,6 +114,59 @@ TEST(SegmentationTest, RejectsBadInput) {
   EXPECT_THROW(BackgroundModel::fromPlate(cv::Mat(), o), std::invalid_argument);
   o.prefilter_px = 2;
   EXPECT_THROW(o.check(), std::invalid_argument);
+  o = {};
+  o.contact_shadow_height = 0.6f;
+  EXPECT_THROW(o.check(), std::invalid_argument);
+  o = {};
+  o.contact_shadow_margin = 0.f;
+  EXPECT_THROW(o.check(), std::invalid_argument);
+}
+
+// A leg standing on a grey floor, rows 20…179, columns 50…89, in `colour`; the floor two
+// rows under it and two columns beside its lowest rows darkened to 0.35 (the contact
+// shadow, as wide as the refinement's band), and a dark edge of the same darkness on its
+// right side higher up. Returns the refined mask.
+cv::Mat refinedLeg(const cv::Vec3b& colour, const SegmentationOptions& o) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.f, 2.f);
+  cv::Mat plate(200, 140, CV_8UC3);
+  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
+    const uint8_t v = cv::saturate_cast<uint8_t>(140 + noise(rng));
+    *it = cv::Vec3b(v, v, v);
+  }
+  cv::Mat frame = plate.clone();
+  frame(cv::Rect(50, 20, 40, 160)).setTo(colour);
+  frame(cv::Rect(48, 180, 44, 2)) *= 0.35;  // under the foot
+  frame(cv::Rect(90, 174, 2, 6)) *= 0.35;   // beside the heel
+  frame(cv::Rect(90, 60, 2, 40)) *= 0.35;   // the leg's shaded edge, above the feet
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  cv::Mat raw;
+  segment(model, frame, o, raw);
+  cv::Mat mask = cleanMask(raw, SilhouetteOptions{});
+  refineBoundary(model, frame, o, mask);
+  return mask;
+}
+
+TEST(SegmentationTest, TheContactShadowAtTheFeetIsFloor) {
+  SegmentationOptions o;
+  const cv::Mat mask = refinedLeg(cv::Vec3b(60, 90, 150), o);  // a brown shoe
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(50, 20, 40, 160))), 40 * 160);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(40, 180, 60, 2))), 0) << "under the foot";
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(90, 174, 4, 6))), 0) << "beside the heel";
+  // Higher up, the same darkening is the subject's shaded edge and stays.
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(90, 60, 2, 40))), 2 * 40);
+  // Without the test, the refinement keeps nearly all the shadow under the foot (88 px): the
+  // linear mix alone reads it as more than half shoe.
+  o.contact_shadow_height = 0.f;
+  const cv::Mat kept = refinedLeg(cv::Vec3b(60, 90, 150), o);
+  EXPECT_GT(cv::countNonZero(kept(cv::Rect(40, 180, 60, 2))), 80);
+}
+
+TEST(SegmentationTest, AShoeAsDarkAsTheShadowIsKept) {
+  // A black shoe is the floor's shadow line itself: the mix explains a shadow pixel as well
+  // as a darkened floor does, so nothing of the shoe is taken for floor.
+  const cv::Mat mask = refinedLeg(cv::Vec3b(25, 25, 25), SegmentationOptions{});
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(50, 20, 40, 160))), 40 * 160);
 }
 
 }  // namespace

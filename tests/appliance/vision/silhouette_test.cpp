@@ -119,6 +119,18 @@ TEST(SilhouetteTest, EmptyBoothAndCutOffSubject) {
   EXPECT_NE(cut.failure->reason.find("cut off by the frame at the left edge"), std::string::npos);
 }
 
+TEST(SilhouetteTest, ANotchBesideTheLegGapIsNotTheGap) {
+  // The gap between the legs is columns 95…104. Row 181 also opens the left leg's inner edge
+  // from column 92, and row 180 has a pocket at column 92 alone: joined to the gap in row
+  // 181 but not in its own row.
+  cv::Mat m = figure();
+  m(cv::Rect(92, 181, 3, 1)).setTo(0);
+  m.at<uint8_t>(180, 92) = 0;
+  const auto top = findLegGapTop(m, cv::Rect(80, 40, 40, 180));
+  ASSERT_TRUE(top);
+  EXPECT_EQ(*top, 140);
+}
+
 TEST(SilhouetteTest, LegsTogetherHaveNoGap) {
   cv::Mat m = cv::Mat::zeros(240, 200, CV_8UC1);
   cv::rectangle(m, cv::Rect(80, 40, 40, 180), 255, cv::FILLED);
