@@ -75,7 +75,7 @@ TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
     const double uni = cv::countNonZero(ours | truth);
     const double iou = inter / uni;
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // Target 0.98 (issue); measured 0.971–0.980 — see the README's accuracy table.
+    // Target 0.98 (issue); measured 0.9718–0.9796 — see the README's accuracy table.
     EXPECT_GE(iou, 0.97) << scan::viewName(view);
   }
 }
