@@ -56,6 +56,23 @@ double angleDeg(const cv::Point2d& a, const cv::Point2d& b) {
   return std::atan2(std::abs(cross), a.dot(b)) * 180.0 / std::numbers::pi;
 }
 
+// The minimum of the parabola through the opening angles at i − 1, i and i + 1, as a point
+// on the curve between the neighbours (c[i] when a neighbour is missing or has no angle).
+cv::Point2d vertexNear(const Curve& c, const std::vector<double>& angles, int i) {
+  const auto before = c.offset(i, -1);
+  const auto after = c.offset(i, +1);
+  if (!before || !after)
+    return c[i];
+  const double am = angles[static_cast<size_t>(*before)];
+  const double a0 = angles[static_cast<size_t>(i)];
+  const double ap = angles[static_cast<size_t>(*after)];
+  const double curvature = am - 2.0 * a0 + ap;
+  if (am >= 180.0 || ap >= 180.0 || !(curvature > 0.0))
+    return c[i];
+  const double t = std::clamp(0.5 * (am - ap) / curvature, -0.5, 0.5);
+  return t >= 0.0 ? c[i] + t * (c[*after] - c[i]) : c[i] - t * (c[*before] - c[i]);
+}
+
 }  // namespace
 
 void CornerOptions::check() const {
@@ -157,7 +174,7 @@ std::vector<Corner> detectCorners(std::span<const cv::Point2d> curve, bool close
     cv::Point2d bisector = u + v;
     const double len = std::hypot(bisector.x, bisector.y);
     bisector = len > 1e-12 ? bisector / len : cv::Point2d(-u.y, u.x);
-    corners.push_back({i, c[i], a, cross < 0.0 ? +1 : -1, bisector});
+    corners.push_back({i, c[i], a, cross < 0.0 ? +1 : -1, bisector, vertexNear(c, angles, i)});
   }
   return corners;
 }

@@ -31,6 +31,9 @@ struct Corner {
   // Unit bisector of the triangle arms, pointing into the opening of the angle (for a
   // boundary: into the background at a concave corner, into the region at a convex one).
   cv::Point2d bisector;
+  // Sub-pixel: where the parabola through the opening angles at the corner and its two
+  // neighbours has its minimum, between those neighbours (`point` when there is no parabola).
+  cv::Point2d vertex;
 };
 
 // Pass 1: the opening angle at every point, 180 where no triangle can be inscribed. A closed

@@ -133,7 +133,7 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
     const int y = static_cast<int>(best->point.y);
     const auto run = verticalRun(mask, x, y - static_cast<int>(above));
     const cv::Point2d upper(x, run->first);
-    out.joints[key(side, "armpit")] = best->point;
+    out.joints[key(side, "armpit")] = best->vertex;
     out.joints[key(side, "shoulder_top")] = upper;
     // The joint lies on the arm's axis above the armpit: fit a line to the middles of the
     // arm's vertical runs outside the armpit (beyond a sleeve) and evaluate it at the
@@ -157,7 +157,7 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
         shoulder_y = fit[3] + (x - fit[2]) * fit[1] / fit[0];
       }
     }
-    out.joints[key(side, "shoulder")] = {best->point.x, shoulder_y};
+    out.joints[key(side, "shoulder")] = {best->vertex.x, shoulder_y};
   }
   return true;
 }

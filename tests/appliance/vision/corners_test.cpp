@@ -35,6 +35,31 @@ TEST(CornersTest, SquareHasFourRightAngles) {
   }
 }
 
+// A V sampled at whole x, y = 0.8 |x − apex|: its corner point is the nearest sample, its
+// vertex lies on the polyline between the samples, within 0.15 px of the apex's x.
+TEST(CornersTest, TheVertexLiesBetweenTheSamples) {
+  CornerOptions o;
+  o.t_arm = 15;
+  o.t_d = 2;
+  o.t_angle_deg = 150;
+  for (const double apex : {50.0, 50.2, 50.4, 49.7}) {
+    std::vector<cv::Point2d> curve;
+    for (int x = 0; x <= 100; ++x)
+      curve.emplace_back(x, 0.8 * std::abs(x - apex));
+    const auto corners = detectCorners(curve, false, o);
+    ASSERT_EQ(corners.size(), 1u) << apex;
+    const Corner& c = corners.front();
+    EXPECT_EQ(c.point.x, std::round(apex));
+    EXPECT_LE(std::abs(c.vertex.x - apex), std::abs(c.point.x - apex)) << apex;
+    EXPECT_LT(std::abs(c.vertex.x - apex), 0.15) << apex << ": vertex " << c.vertex.x;
+    // On the polyline: between the two samples around it.
+    const double x0 = std::floor(c.vertex.x);
+    const double y0 = 0.8 * std::abs(x0 - apex);
+    const double y1 = 0.8 * std::abs(x0 + 1 - apex);
+    EXPECT_NEAR(c.vertex.y, y0 + (c.vertex.x - x0) * (y1 - y0), 1e-9) << apex;
+  }
+}
+
 TEST(CornersTest, TriangleAnglesAndConcavity) {
   // An arrow-head: convex tip of 2·atan(40/100) and a concave notch.
   const std::vector<cv::Point2d> v = {{0, 0}, {100, 40}, {0, 80}, {40, 40}};

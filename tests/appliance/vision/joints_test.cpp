@@ -4,6 +4,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "appliance/vision/silhouette.hpp"
+#include "tests/support/synthetic_booth.hpp"
+
 namespace bodybooth::vision {
 namespace {
 
@@ -50,6 +53,37 @@ TEST(JointsTest, FingertipIsTheFarthestVisibleHandPixel) {
   EXPECT_EQ(tip->x, 199.0);
   EXPECT_GE(tip->y, 52.0);
   EXPECT_LE(tip->y, 67.0);
+}
+
+// The corner thresholds are fractions of the body's height, and the armpit corner is the
+// minimum of sampled opening angles. A few rows more or less at the feet (a shadow kept or
+// not) must not move the shoulders by the pixel a discrete corner jumps.
+TEST(JointsTest, TheShouldersDoNotJumpWithTheBodysHeight) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  for (const unsigned seed : {3u, 8u}) {
+    const synth::Rendered r = synth::render(synth::randomShape(seed), synth::Pose::TPose, camera,
+                                            synth::renderPlate(camera, 1), 2);
+    const cv::Rect box = cv::boundingRect(r.mask);
+    double lo[2] = {1e9, 1e9};
+    double hi[2] = {-1e9, -1e9};
+    for (int extra = 0; extra <= 8; ++extra) {
+      cv::Mat m = r.mask.clone();
+      // The feet's lowest row, repeated `extra` rows further down.
+      for (int k = 1; k <= extra; ++k)
+        m.row(box.y + box.height - 1).copyTo(m.row(box.y + box.height - 1 + k));
+      const SilhouetteResult s = extractSilhouette(m, SilhouetteOptions{});
+      ASSERT_TRUE(s.silhouette) << s.failure->reason;
+      const ViewAnalysis a = analyseTPose(*s.silhouette, JointOptions{});
+      ASSERT_FALSE(a.failure) << a.failure->step << ": " << a.failure->reason;
+      for (int i = 0; i < 2; ++i) {
+        const double x = a.joints.at(i ? "r_shoulder" : "l_shoulder").x;
+        lo[i] = std::min(lo[i], x);
+        hi[i] = std::max(hi[i], x);
+      }
+    }
+    EXPECT_LT(hi[0] - lo[0], 0.75) << "seed " << seed << " l_shoulder";
+    EXPECT_LT(hi[1] - lo[1], 0.75) << "seed " << seed << " r_shoulder";
+  }
 }
 
 }  // namespace
