@@ -623,7 +623,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     }
     const cv::Point2d e1 = elbow->point;
     cv::Point2d c = e1;
-    const cv::Point2d w = wrist->point;
+    const cv::Point2d w = wrist->vertex;
     if (o.elbow_refinement == ElbowRefinement::kThesisMidpoint) {
       // §5.5: extend S→E' to the boundary at B; C is the middle of E'B.
       const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
