@@ -69,6 +69,7 @@ joints:
   contour_t_arm: 0.035      # boundary corners: T_arm, T_d as fractions of the body height…
   contour_t_d: 0.008
   contour_t_angle_deg: 160  # …and T_angle
+  contour_smoothing_px: 1.0 # the contour smoothed first (Gaussian σ, px): the pixel staircase out
   skeleton_t_arm: 0.03      # arm skeleton corners, the same
   skeleton_t_d: 0.01
   skeleton_t_angle_deg: 165

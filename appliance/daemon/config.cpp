@@ -125,6 +125,7 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("contour_t_arm", joints.contour_t_arm);
     s.get("contour_t_d", joints.contour_t_d);
     s.get("contour_t_angle_deg", joints.contour_t_angle_deg);
+    s.get("contour_smoothing_px", joints.contour_smoothing_px);
     s.get("skeleton_t_arm", joints.skeleton_t_arm);
     s.get("skeleton_t_d", joints.skeleton_t_d);
     s.get("skeleton_t_angle_deg", joints.skeleton_t_angle_deg);

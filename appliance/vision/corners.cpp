@@ -1,5 +1,6 @@
 #include "appliance/vision/corners.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -49,6 +50,25 @@ std::optional<int> armEnd(const Curve& c, int i, int dir, const CornerOptions& o
     return j;
   }
   return std::nullopt;
+}
+
+// The point exactly t_arm from point i on the curve, on the step that ends at the arm's end
+// `end` (from armEnd): the arm's length does not jump with the pixel grid, so neither does
+// the opening angle.
+cv::Point2d armPoint(const Curve& c, int i, int end, int dir, double t_arm) {
+  const cv::Point2d& p = c[i];
+  const cv::Point2d& b = c[end];
+  const cv::Point2d& a = c[*c.offset(end, -dir)];
+  // |a + s (b − a) − p| = t_arm for s in [0, 1]; |a − p| < t_arm ≤ |b − p|.
+  const cv::Point2d ab = b - a;
+  const cv::Point2d pa = a - p;
+  const double qa = ab.dot(ab);
+  const double qb = 2.0 * pa.dot(ab);
+  const double qc = pa.dot(pa) - t_arm * t_arm;
+  if (qa <= 0.0)
+    return b;
+  const double s = (-qb + std::sqrt(std::max(qb * qb - 4.0 * qa * qc, 0.0))) / (2.0 * qa);
+  return a + std::clamp(s, 0.0, 1.0) * ab;
 }
 
 double angleDeg(const cv::Point2d& a, const cv::Point2d& b) {
@@ -104,6 +124,28 @@ std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points) {
   return out;
 }
 
+std::vector<cv::Point2d> smoothClosedCurve(std::span<const cv::Point2d> curve, double sigma_px) {
+  const int n = static_cast<int>(curve.size());
+  if (!(sigma_px > 0.0) || n < 3)
+    return {curve.begin(), curve.end()};
+  const int reach = std::min(static_cast<int>(std::ceil(3.0 * sigma_px)), (n - 1) / 2);
+  std::vector<double> weights;
+  double total = 0.0;
+  for (int d = -reach; d <= reach; ++d) {
+    weights.push_back(std::exp(-0.5 * d * d / (sigma_px * sigma_px)));
+    total += weights.back();
+  }
+  std::vector<cv::Point2d> out(curve.size());
+  for (int i = 0; i < n; ++i) {
+    cv::Point2d sum(0.0, 0.0);
+    for (int d = -reach; d <= reach; ++d) {
+      sum += weights[static_cast<size_t>(d + reach)] * curve[static_cast<size_t>((i + d + n) % n)];
+    }
+    out[static_cast<size_t>(i)] = sum / total;
+  }
+  return out;
+}
+
 double signedAreaOnScreen(std::span<const cv::Point2d> polygon) {
   double area = 0.0;
   const size_t n = polygon.size();
@@ -127,7 +169,8 @@ std::vector<double> openingAngles(std::span<const cv::Point2d> curve, bool close
     const auto plus = armEnd(c, i, +1, options);
     if (!plus)
       continue;
-    angles[static_cast<size_t>(i)] = angleDeg(c[*minus] - c[i], c[*plus] - c[i]);
+    angles[static_cast<size_t>(i)] = angleDeg(armPoint(c, i, *minus, -1, options.t_arm) - c[i],
+                                              armPoint(c, i, *plus, +1, options.t_arm) - c[i]);
   }
   return angles;
 }

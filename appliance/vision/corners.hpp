@@ -50,6 +50,11 @@ double signedAreaOnScreen(std::span<const cv::Point2d> polygon);
 
 std::vector<cv::Point2d> toDouble(std::span<const cv::Point> points);
 
+// A closed curve smoothed along its length by a Gaussian of `sigma_px` points (a pixel
+// boundary's steps are one point apart): the staircase of the pixel grid comes out, so the
+// opening angles follow the shape, not the grid. sigma_px = 0 returns the curve unchanged.
+std::vector<cv::Point2d> smoothClosedCurve(std::span<const cv::Point2d> curve, double sigma_px);
+
 // Distance of p from the segment ab (px).
 double distanceToSegment(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& b);
 

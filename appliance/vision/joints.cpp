@@ -313,7 +313,7 @@ Contour boundaryWithCorners(const cv::Mat& mask, const cv::Rect& box, double h,
                             const JointOptions& o, ViewAnalysis& out) {
   Contour contour = boundary(mask, box);
   out.contour = contour.pixels;
-  out.corners = detectCorners(contour.points, true,
+  out.corners = detectCorners(smoothClosedCurve(contour.points, o.contour_smoothing_px), true,
                               scaled(o.contour_t_arm, o.contour_t_d, o.contour_t_angle_deg, h));
   return contour;
 }
@@ -342,6 +342,10 @@ void JointOptions::check() const {
   positive(min_skeleton_px, "min_skeleton_px");
   positive(skeleton_gap, "skeleton_gap");
   positive(skeleton_suppression, "skeleton_suppression");
+  if (!(contour_smoothing_px >= 0.0 && contour_smoothing_px <= 5.0)) {
+    throw std::invalid_argument(
+        "joint options: contour_smoothing_px must be in [0, 5] (a corner's arm is ~20 px)");
+  }
   for (double a : {contour_t_angle_deg, skeleton_t_angle_deg}) {
     if (!(a > 0.0 && a < 180.0)) {
       throw std::invalid_argument("joint options: corner angles must be in (0, 180) degrees");

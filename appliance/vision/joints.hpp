@@ -26,9 +26,12 @@ enum class ElbowRefinement {
 };
 
 struct JointOptions {
-  double contour_t_arm = 0.035;         // boundary corners: T_arm (fraction of H)
-  double contour_t_d = 0.008;           // boundary corners: T_d (fraction of H)
-  double contour_t_angle_deg = 160.0;   // boundary corners: T_angle (degrees)
+  double contour_t_arm = 0.035;        // boundary corners: T_arm (fraction of H)
+  double contour_t_d = 0.008;          // boundary corners: T_d (fraction of H)
+  double contour_t_angle_deg = 160.0;  // boundary corners: T_angle (degrees)
+  // Boundary corners: the contour is smoothed along its length by a Gaussian of this many
+  // points first (px), which takes out the pixel grid's staircase; 0 = not smoothed.
+  double contour_smoothing_px = 1.0;
   double skeleton_t_arm = 0.03;         // arm skeleton corners: T_arm (fraction of H)
   double skeleton_t_d = 0.01;           // arm skeleton corners: T_d (fraction of H)
   double skeleton_t_angle_deg = 165.0;  // arm skeleton corners: T_angle (degrees)

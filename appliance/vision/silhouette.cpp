@@ -109,6 +109,16 @@ std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offse
   return best < contours.size() ? std::move(contours[best]) : std::vector<cv::Point>{};
 }
 
+void keepLargestRegionFilled(cv::Mat& mask) {
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.empty())
+    return;
+  const std::vector<cv::Point> outline = largestRegionOutline(mask(box), box.tl());
+  mask.setTo(0);
+  cv::drawContours(mask, std::vector<std::vector<cv::Point>>{outline}, 0, 255, cv::FILLED,
+                   cv::LINE_8);
+}
+
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options) {
   return cleanMask(raw, options, cv::Rect(cv::Point(0, 0), raw.size()));
 }
@@ -320,6 +330,9 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
                                                       static_cast<double>(raw.total()));
   cv::Mat cleaned = cleanMask(raw, options, region);
   refineBoundary(model, frame_bgr, segmentation, cleaned);
+  // The refinement decides each boundary pixel alone: a pixel can come off as a speck, or a
+  // pixel inside the band stay a pinhole. The silhouette is one region without holes again.
+  keepLargestRegionFilled(cleaned);
   SilhouetteResult result = extractSilhouette(cleaned, options, changed);
   if (result.too_small) {
     // Is the subject in pieces? Look at the whole frame, not only the largest piece's region.

@@ -69,9 +69,9 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region);
 
 // The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
-// (findSubjectRegion), segmentation and clean-up inside it, boundary refinement, then
-// extractSilhouette. A subject too small for a person that lies in pieces across the frame
-// is reported as split (clothing the colour of the curtain).
+// (findSubjectRegion), segmentation and clean-up inside it, boundary refinement (its specks
+// and pinholes removed again), then extractSilhouette. A subject too small for a person that
+// lies in pieces across the frame is reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options);
@@ -80,6 +80,10 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
 // region), shifted by `offset`; empty when there is none. Its filled polygon is the region
 // with its holes filled.
 std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offset = {});
+
+// `mask` (CV_8U) reduced to its largest region with the holes filled (255); unchanged when
+// it has none.
+void keepLargestRegionFilled(cv::Mat& mask);
 
 // The row where the gap between the legs closes (the crotch), scanning up from the lowest
 // rows of the silhouette; nullopt when the legs show no gap (extractSilhouette then cuts at

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "appliance/pipeline/process_capture.hpp"
 #include "common/scan/scan_dir.hpp"
@@ -75,8 +76,13 @@ TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
     const double uni = cv::countNonZero(ours | truth);
     const double iou = inter / uni;
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // Target 0.98 (issue); measured 0.9718–0.9796 — see the README's accuracy table.
+    // Target 0.98 (issue); measured 0.9724–0.9802 — see the README's accuracy table.
     EXPECT_GE(iou, 0.97) << scan::viewName(view);
+    // One region without holes: no speck or pinhole from the boundary refinement.
+    std::vector<std::vector<cv::Point>> contours;
+    std::vector<cv::Vec4i> hierarchy;
+    cv::findContours(ours, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+    EXPECT_EQ(contours.size(), 1u) << scan::viewName(view) << ": pieces and holes";
   }
 }
 

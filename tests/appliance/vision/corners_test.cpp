@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
 
 namespace bodybooth::vision {
 namespace {
@@ -58,6 +62,78 @@ TEST(CornersTest, TheVertexLiesBetweenTheSamples) {
     const double y1 = 0.8 * std::abs(x0 + 1 - apex);
     EXPECT_NEAR(c.vertex.y, y0 + (c.vertex.x - x0) * (y1 - y0), 1e-9) << apex;
   }
+}
+
+// The boundary of a digitised disc of radius r, as pixel centres (8-connected, traced).
+std::vector<cv::Point2d> digitisedCircle(double r, cv::Point2d c) {
+  cv::Mat m = cv::Mat::zeros(static_cast<int>(2 * c.y), static_cast<int>(2 * c.x), CV_8UC1);
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x)
+      m.at<uint8_t>(y, x) = std::hypot(x - c.x, y - c.y) <= r ? 255 : 0;
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  return toDouble(contours.at(0));
+}
+
+// On a circle of radius R an inscribed triangle with arms t opens 180° − 2 asin(t / 2R). The
+// arms end exactly t_arm from the point, not at the next pixel beyond, so the angle follows
+// t_arm smoothly (no step of a pixel's worth) and the closed form within the grid's noise.
+TEST(CornersTest, TheOpeningAngleFollowsTArmSmoothly) {
+  const double r = 60.0;
+  const auto curve = smoothClosedCurve(digitisedCircle(r, {80.3, 80.6}), 1.0);
+  CornerOptions o;
+  o.t_d = 3;
+  double previous = 180.0;
+  for (double t = 15.0; t <= 25.0; t += 0.25) {
+    o.t_arm = t;
+    const std::vector<double> angles = openingAngles(curve, true, o);
+    double mean = 0.0;
+    for (double a : angles)
+      mean += a / static_cast<double>(angles.size());
+    const double exact = 180.0 - 2.0 * std::asin(t / (2.0 * r)) * 180.0 / std::numbers::pi;
+    EXPECT_NEAR(mean, exact, 0.3) << "t_arm " << t;
+    EXPECT_LT(mean, previous) << "t_arm " << t;
+    if (t > 15.0) {
+      EXPECT_LT(previous - mean, 0.5) << "t_arm " << t << ": a step";
+    }
+    previous = mean;
+  }
+}
+
+// Smoothing takes the staircase out of a pixel boundary: the digitised circle's points come
+// nearer the true circle (after the shrinkage a Gaussian causes on a curve of radius R,
+// σ² / 2R, is allowed for), and the opening angles along it scatter less.
+TEST(CornersTest, SmoothingTakesOutThePixelStaircase) {
+  const double r = 50.0;
+  const cv::Point2d c(70.4, 70.7);
+  const auto raw = digitisedCircle(r, c);
+  EXPECT_EQ(smoothClosedCurve(raw, 0.0), raw);
+  const auto smooth = smoothClosedCurve(raw, 1.0);
+  ASSERT_EQ(smooth.size(), raw.size());
+  auto radial_rms = [&](const std::vector<cv::Point2d>& pts, double radius) {
+    double sum = 0.0;
+    for (const auto& p : pts)
+      sum += std::pow(cv::norm(p - c) - radius, 2);
+    return std::sqrt(sum / static_cast<double>(pts.size()));
+  };
+  // Pixel centres inside the disc lie up to a pixel inside it: about half a pixel in.
+  EXPECT_LT(radial_rms(smooth, r - 0.5), radial_rms(raw, r - 0.5));
+  CornerOptions o;
+  o.t_arm = 15;
+  o.t_d = 3;
+  auto scatter = [&](const std::vector<cv::Point2d>& pts) {  // standard deviation
+    const std::vector<double> a = openingAngles(pts, true, o);
+    const double n = static_cast<double>(a.size());
+    const double mean = std::accumulate(a.begin(), a.end(), 0.0) / n;
+    double sum = 0.0;
+    for (double v : a)
+      sum += (v - mean) * (v - mean);
+    return std::sqrt(sum / n);
+  };
+  std::printf("opening angles' scatter: %.2f° raw, %.2f° smoothed\n", scatter(raw),
+              scatter(smooth));
+  EXPECT_LT(scatter(smooth), 0.6 * scatter(raw));
 }
 
 TEST(CornersTest, TriangleAnglesAndConcavity) {

@@ -218,5 +218,31 @@ TEST(SilhouetteTest, CleanMaskMatchesComponentsAndFloodFillReference) {
   }
 }
 
+// The boundary refinement decides pixel by pixel, so single pixels come off the silhouette or
+// stay holes in it; keepLargestRegionFilled takes them out again, as the reference does.
+TEST(SilhouetteTest, KeepLargestRegionFilledMatchesTheReference) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 30; ++trial) {
+    cv::Mat m = figure();
+    for (int k = 0; k < 20; ++k) {
+      const cv::Point p(static_cast<int>(70 + rng() % 60), static_cast<int>(30 + rng() % 200));
+      m.at<uint8_t>(p) = m.at<uint8_t>(p) ? 0 : 255;  // a pinhole inside, a speck outside
+    }
+    const cv::Mat reference = referenceClean(m);
+    keepLargestRegionFilled(m);
+    ASSERT_EQ(cv::countNonZero(m != reference), 0) << "trial " << trial;
+  }
+  // The gap between the legs is open to the bottom: it stays.
+  cv::Mat legs = figure();
+  legs.at<uint8_t>(10, 10) = 0;
+  cv::rectangle(legs, cv::Rect(95, 70, 6, 6), 255, cv::FILLED);
+  const cv::Mat before = legs.clone();
+  keepLargestRegionFilled(legs);
+  EXPECT_EQ(cv::countNonZero(legs != before), 0);
+  cv::Mat empty = cv::Mat::zeros(20, 20, CV_8UC1);
+  keepLargestRegionFilled(empty);
+  EXPECT_EQ(cv::countNonZero(empty), 0);
+}
+
 }  // namespace
 }  // namespace bodybooth::vision
