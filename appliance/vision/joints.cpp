@@ -139,10 +139,14 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
     // arm's vertical runs outside the armpit (beyond a sleeve) and evaluate it at the
     // armpit's column.
     std::vector<cv::Point2f> middles;
-    double y_guess = 0.5 * (best->point.y + upper.y);
-    const int k0 = static_cast<int>(std::lround(o.arm_axis_from * h));
+    const int k0 = std::max(static_cast<int>(std::lround(o.arm_axis_from * h)), 1);
     const int k1 = static_cast<int>(std::lround(o.arm_axis_to * h));
-    for (int k = std::max(k0, 1); k <= k1; ++k) {
+    // The first column's arm is its first subject pixel below the shoulder's top: the armpit
+    // curves up to the arm, so the row halfway to the armpit can lie under it.
+    double y_guess = upper.y;
+    while (y_guess < best->point.y && !inside(mask, x + side.dir * k0, static_cast<int>(y_guess)))
+      ++y_guess;
+    for (int k = k0; k <= k1; ++k) {
       const auto arm = verticalRun(mask, x + side.dir * k, static_cast<int>(std::lround(y_guess)));
       if (!arm)
         break;

@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "appliance/pipeline/process_capture.hpp"
+#include "appliance/vision/joints.hpp"
+#include "appliance/vision/silhouette.hpp"
 #include "common/scan/scan_dir.hpp"
 
 namespace bodybooth::pipeline {
@@ -150,6 +152,34 @@ TEST_F(SampleBoothTest, ArmLengthsFromTheJointViewMatchTheGroundTruth) {
                 upper, side, l, lower);
     EXPECT_NEAR(u, upper, 0.08 * upper);
     EXPECT_NEAR(l, lower, 0.08 * lower);
+  }
+}
+
+// The arm's axis is fitted to the middles of the arm's columns outside the armpit, starting
+// from a row inside the arm. The armpit curves up to the arm's underside: in the sample's
+// exact arms-side mask, the row halfway between the armpit and the shoulder's top lies under
+// the arm 0.08 H out, and the right shoulder fell back to that row (476 instead of 462) for
+// bodies 5 or more rows taller.
+TEST(SampleMaskTest, TheShouldersStayOnTheArmsAxisAsTheBodyGrows) {
+  const cv::Mat mask =
+      cv::imread((kSample / "masks" / "armsside_front.png").string(), cv::IMREAD_GRAYSCALE);
+  if (mask.empty())
+    GTEST_SKIP() << "sample booth not found at " << kSample;
+  const auto truth = readJson(kSample / "gt_armsside.json")["joints_2d"]["front"];
+  const cv::Rect box = cv::boundingRect(mask);
+  for (int extra = 0; extra <= 8; ++extra) {
+    cv::Mat m = mask.clone();
+    for (int k = 1; k <= extra; ++k)
+      m.row(box.y + box.height - 1).copyTo(m.row(box.y + box.height - 1 + k));
+    const vision::SilhouetteResult s = vision::extractSilhouette(m, vision::SilhouetteOptions{});
+    ASSERT_TRUE(s.silhouette) << s.failure->reason;
+    const vision::ViewAnalysis a = vision::analyseTPose(*s.silhouette, vision::JointOptions{});
+    ASSERT_FALSE(a.failure) << a.failure->step << ": " << a.failure->reason;
+    for (const auto& [ours, name] :
+         {std::pair{"l_shoulder", "left_shoulder"}, std::pair{"r_shoulder", "right_shoulder"}}) {
+      EXPECT_NEAR(a.joints.at(ours).y, truth[name][1].get<double>(), 3.0)
+          << ours << ", " << extra << " rows more";
+    }
   }
 }
 
