@@ -102,8 +102,8 @@ TEST(CornersTest, TheOpeningAngleFollowsTArmSmoothly) {
 }
 
 // Smoothing takes the staircase out of a pixel boundary: the digitised circle's points come
-// nearer the true circle (after the shrinkage a Gaussian causes on a curve of radius R,
-// σ² / 2R, is allowed for), and the opening angles along it scatter less.
+// nearer the circle (a Gaussian of σ = 1 shrinks a curve of radius R by only σ² / 2R =
+// 0.01 px here), and the opening angles along it scatter less.
 TEST(CornersTest, SmoothingTakesOutThePixelStaircase) {
   const double r = 50.0;
   const cv::Point2d c(70.4, 70.7);
