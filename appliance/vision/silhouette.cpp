@@ -113,6 +113,7 @@ void keepLargestRegionFilled(cv::Mat& mask) {
   const cv::Rect box = cv::boundingRect(mask);
   if (box.empty())
     return;
+  // Filling the largest region's outer boundary also fills its holes.
   const std::vector<cv::Point> outline = largestRegionOutline(mask(box), box.tl());
   mask.setTo(0);
   cv::drawContours(mask, std::vector<std::vector<cv::Point>>{outline}, 0, 255, cv::FILLED,
@@ -132,12 +133,8 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv
   cv::Mat m = raw(roi) != 0;
   morphology(m, cv::MORPH_OPEN, options.open_px);
   morphology(m, cv::MORPH_CLOSE, options.close_px);
-  // Filling the largest region's outer boundary also fills its holes.
-  const std::vector<cv::Point> outline = largestRegionOutline(m, roi.tl());
-  if (!outline.empty()) {
-    cv::drawContours(out, std::vector<std::vector<cv::Point>>{outline}, 0, 255, cv::FILLED,
-                     cv::LINE_8);
-  }
+  m.copyTo(out(roi));
+  keepLargestRegionFilled(out);
   return out;
 }
 
