@@ -585,11 +585,22 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     const std::vector<cv::Point2d> points = toDouble(chain);
     const std::vector<Corner> corners = detectCorners(points, false, skeleton_corners);
     out.arm_corners.insert(out.arm_corners.end(), corners.begin(), corners.end());
-    // Elbow: the lowermost corner (§5.4); the wrist is chosen below.
+    // Elbow: the lowermost corner (§5.4), lowest across the arm: below the line from the
+    // shoulder to M. A nearly horizontal upper arm bends in a flat-bottomed curve with a
+    // corner at either end, equally low within T_d; the sharper of them is the bend. The
+    // wrist is chosen below.
+    const cv::Point2d to_outer = cv::Point2d(outer) - s;
+    const cv::Point2d down =
+        cv::Point2d(-side.dir * to_outer.y, side.dir * to_outer.x) / std::max(norm(to_outer), 1e-9);
+    double deepest = 0.0;
+    for (const Corner& c : corners)
+      deepest = std::max(deepest, (c.point - s).dot(down));
     const Corner* elbow = nullptr;
     for (const Corner& c : corners) {
-      if (!elbow || c.point.y > elbow->point.y)
+      if (deepest > 0.0 && (c.point - s).dot(down) >= deepest - skeleton_corners.t_d &&
+          (!elbow || c.angle_deg < elbow->angle_deg)) {
         elbow = &c;
+      }
     }
     if (!elbow) {
       out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
@@ -619,7 +630,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       return out;
     }
     // Pose check: a zig-zag arm bends about its middle and the forearm rises.
-    const double reach = norm(cv::Point2d(outer) - s);
+    const double reach = norm(to_outer);
     const double to_elbow = norm(elbow->point - s);
     if (to_elbow < 0.25 * reach || to_elbow > 0.6 * reach ||
         elbow->point.y - wrist->point.y <

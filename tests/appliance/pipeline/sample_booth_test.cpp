@@ -183,5 +183,58 @@ TEST(SampleMaskTest, TheShouldersStayOnTheArmsAxisAsTheBodyGrows) {
   }
 }
 
+// Another build in the same booth: the sample's exact masks stretched about the feet, wider
+// (arms and shoulders 10 % longer across) or squatter (8 % shorter). The upper arms of the
+// joint view then run flatter, and the elbow's bend becomes a flat-bottomed curve whose
+// lowest corner in the image lay beside its apex: the joint view had failed as "no elbow
+// corner". The joints found must be the stretched joints of the unstretched masks.
+TEST(SampleMaskTest, TheJointViewOfAWiderOrSquatterPersonFindsTheSameJoints) {
+  const auto load = [](const char* name) {
+    return cv::imread((kSample / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+  };
+  const cv::Mat front = load("tpose_front.png");
+  const cv::Mat joint = load("joint_front.png");
+  if (front.empty() || joint.empty())
+    GTEST_SKIP() << "sample booth not found at " << kSample;
+  const cv::Rect feet = cv::boundingRect(front);
+  const cv::Point2d anchor(feet.x + 0.5 * feet.width, feet.y + feet.height - 1);
+  const auto analyse = [&](double sx, double sy, vision::Joints2D& joints) {
+    const cv::Mat warp =
+        (cv::Mat_<double>(2, 3) << sx, 0, anchor.x * (1 - sx), 0, sy, anchor.y * (1 - sy));
+    const auto stretched = [&](const cv::Mat& m) {
+      cv::Mat out;
+      cv::warpAffine(m, out, warp, m.size(), cv::INTER_LINEAR);
+      return cv::Mat(out > 127);
+    };
+    const vision::SilhouetteResult f =
+        vision::extractSilhouette(stretched(front), vision::SilhouetteOptions{});
+    const vision::SilhouetteResult j =
+        vision::extractSilhouette(stretched(joint), vision::SilhouetteOptions{});
+    ASSERT_TRUE(f.silhouette && j.silhouette);
+    const vision::ViewAnalysis shoulders =
+        vision::analyseTPose(*f.silhouette, vision::JointOptions{});
+    ASSERT_FALSE(shoulders.failure) << shoulders.failure->reason;
+    vision::BodyParameters body;
+    const vision::ViewAnalysis a =
+        vision::analyseJointView(*j.silhouette, &shoulders.joints, vision::JointOptions{}, body);
+    ASSERT_FALSE(a.failure) << sx << " × " << sy << ": " << a.failure->step << ": "
+                            << a.failure->reason;
+    joints = a.joints;
+  };
+  vision::Joints2D base;
+  ASSERT_NO_FATAL_FAILURE(analyse(1.0, 1.0, base));
+  for (const auto& [sx, sy] : {std::pair{1.1, 1.0}, std::pair{1.0, 0.92}}) {
+    vision::Joints2D found;
+    ASSERT_NO_FATAL_FAILURE(analyse(sx, sy, found));
+    for (const char* name : {"l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
+      const cv::Point2d expected(anchor.x + sx * (base.at(name).x - anchor.x),
+                                 anchor.y + sy * (base.at(name).y - anchor.y));
+      std::printf("%.2f × %.2f %s off the stretched joint by %.1f px\n", sx, sy, name,
+                  cv::norm(found.at(name) - expected));
+      EXPECT_LT(cv::norm(found.at(name) - expected), 3.0) << sx << " × " << sy << ": " << name;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bodybooth::pipeline

@@ -86,5 +86,39 @@ TEST(JointsTest, TheShouldersDoNotJumpWithTheBodysHeight) {
   }
 }
 
+// The joint view as people hold it: the upper arms anywhere from nearly horizontal to well
+// below, the forearms 45° above horizontal, on people the other tests have not seen.
+TEST(JointsTest, TheJointViewFindsTheElbowsOfFlatOrLowUpperArms) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  for (const unsigned seed : {2u, 5u, 9u}) {
+    const synth::BodyShape shape = synth::randomShape(seed);
+    const synth::Rendered tpose = synth::render(shape, synth::Pose::TPose, camera, plate, 2);
+    const SilhouetteResult front = extractSilhouette(tpose.mask, SilhouetteOptions{});
+    ASSERT_TRUE(front.silhouette) << front.failure->reason;
+    const ViewAnalysis shoulders = analyseTPose(*front.silhouette, JointOptions{});
+    ASSERT_FALSE(shoulders.failure) << shoulders.failure->reason;
+    for (const double upper : {-6.0, -10.0, -15.0, -20.0, -30.0}) {
+      synth::Pose pose = synth::Pose::JointView;
+      pose.upper_elevation_deg = upper;
+      pose.elbow_flexion_deg = 45.0 - upper;
+      const synth::Rendered r = synth::render(shape, pose, camera, plate, 3);
+      const SilhouetteResult s = extractSilhouette(r.mask, SilhouetteOptions{});
+      ASSERT_TRUE(s.silhouette) << s.failure->reason;
+      BodyParameters body;
+      const ViewAnalysis a =
+          analyseJointView(*s.silhouette, &shoulders.joints, JointOptions{}, body);
+      ASSERT_FALSE(a.failure) << "seed " << seed << ", upper arms " << upper
+                              << "°: " << a.failure->step << ": " << a.failure->reason;
+      for (const char* joint : {"l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
+        const cv::Point2d found = a.joints.at(joint);
+        const Eigen::Vector2d truth = r.joints.at(joint);
+        EXPECT_LT(std::hypot(found.x - truth.x(), found.y - truth.y()), 5.0)
+            << "seed " << seed << ", upper arms " << upper << "°: " << joint;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace bodybooth::vision
