@@ -623,6 +623,15 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       if (straight)
         wrist = &c;
     }
+    // A rounded wrist bends in two corners within T_arm along the chain, the forearm's end
+    // and the hand's start: the wrist is the forearm's end.
+    if (wrist) {
+      const int bend_end = walkAlong(chain, wrist->index, 1, skeleton_corners.t_arm);
+      for (const Corner& c : corners) {
+        if (c.index > wrist->index && c.index <= bend_end && c.index < elbow->index)
+          wrist = &c;
+      }
+    }
     if (!wrist || wrist->point.y >= elbow->point.y) {
       out.failure =
           StepFailure{"arm corners", std::string("no wrist corner above the ") + side.name +

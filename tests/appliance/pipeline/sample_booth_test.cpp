@@ -184,10 +184,13 @@ TEST(SampleMaskTest, TheShouldersStayOnTheArmsAxisAsTheBodyGrows) {
 }
 
 // Another build in the same booth: the sample's exact masks stretched about the feet, wider
-// (arms and shoulders 10 % longer across) or squatter (8 % shorter). The upper arms of the
-// joint view then run flatter, and the elbow's bend becomes a flat-bottomed curve whose
-// lowest corner in the image lay beside its apex: the joint view had failed as "no elbow
-// corner". The joints found must be the stretched joints of the unstretched masks.
+// (10 % across), squatter (8 % shorter) or narrower (10 % across). The joints found must be
+// the stretched joints of the unstretched masks.
+// - Wider or squatter, the joint view's upper arms run flatter and the elbow's bend becomes
+//   a flat-bottomed curve whose lowest corner in the image lay beside its apex: the joint
+//   view had failed as "no elbow corner" (the unstretched exact mask too).
+// - Narrower, the wrist's bend shows as two corners and the hand's was taken: the wrists
+//   were 13 px out.
 TEST(SampleMaskTest, TheJointViewOfAWiderOrSquatterPersonFindsTheSameJoints) {
   const auto load = [](const char* name) {
     return cv::imread((kSample / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
@@ -223,7 +226,7 @@ TEST(SampleMaskTest, TheJointViewOfAWiderOrSquatterPersonFindsTheSameJoints) {
   };
   vision::Joints2D base;
   ASSERT_NO_FATAL_FAILURE(analyse(1.0, 1.0, base));
-  for (const auto& [sx, sy] : {std::pair{1.1, 1.0}, std::pair{1.0, 0.92}}) {
+  for (const auto& [sx, sy] : {std::pair{1.1, 1.0}, std::pair{1.0, 0.92}, std::pair{0.9, 1.0}}) {
     vision::Joints2D found;
     ASSERT_NO_FATAL_FAILURE(analyse(sx, sy, found));
     for (const char* name : {"l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
