@@ -76,8 +76,12 @@ double angleDeg(const cv::Point2d& a, const cv::Point2d& b) {
   return std::atan2(std::abs(cross), a.dot(b)) * 180.0 / std::numbers::pi;
 }
 
+constexpr double kMaxVertexShift = 0.75;  // px: half a pixel's diagonal and a little
+
 // The minimum of the parabola through the opening angles at i − 1, i and i + 1, as a point
-// on the curve between the neighbours (c[i] when a neighbour is missing or has no angle).
+// on the curve between the neighbours (c[i] when a neighbour is missing or has no angle). It
+// moves c[i] by at most half a step, and by at most kMaxVertexShift: across a gap the curve
+// bridges (a skeleton chain's long step) half a step would carry it half the gap along.
 cv::Point2d vertexNear(const Curve& c, const std::vector<double>& angles, int i) {
   const auto before = c.offset(i, -1);
   const auto after = c.offset(i, +1);
@@ -89,8 +93,11 @@ cv::Point2d vertexNear(const Curve& c, const std::vector<double>& angles, int i)
   const double curvature = am - 2.0 * a0 + ap;
   if (am >= 180.0 || ap >= 180.0 || !(curvature > 0.0))
     return c[i];
-  const double t = std::clamp(0.5 * (am - ap) / curvature, -0.5, 0.5);
-  return t >= 0.0 ? c[i] + t * (c[*after] - c[i]) : c[i] - t * (c[*before] - c[i]);
+  const double t = 0.5 * (am - ap) / curvature;
+  const cv::Point2d step = (t >= 0.0 ? c[*after] : c[*before]) - c[i];
+  const double length = std::hypot(step.x, step.y);
+  const double limit = length > 0.0 ? std::min(0.5, kMaxVertexShift / length) : 0.0;
+  return c[i] + std::min(std::abs(t), limit) * step;
 }
 
 }  // namespace

@@ -32,7 +32,8 @@ struct Corner {
   // boundary: into the background at a concave corner, into the region at a convex one).
   cv::Point2d bisector;
   // Sub-pixel: where the parabola through the opening angles at the corner and its two
-  // neighbours has its minimum, between those neighbours (`point` when there is no parabola).
+  // neighbours has its minimum, between those neighbours (`point` when there is no parabola);
+  // within half a step and 0.75 px of `point`, also beside a gap the curve bridges.
   cv::Point2d vertex;
 };
 

@@ -64,6 +64,29 @@ TEST(CornersTest, TheVertexLiesBetweenTheSamples) {
   }
 }
 
+// The vertex refines the corner's point within the pixel grid: it stays within half a pixel's
+// diagonal of it. A skeleton chain bridges its gaps with one long step, and a bend can fall in
+// a gap (here the V's apex, mid-gap); the parabola's half-step would then carry the vertex
+// half the gap along the bridge, where another corner may lie beyond.
+TEST(CornersTest, TheVertexStaysWithinAPixelOfItsPointBesideAGap) {
+  CornerOptions o;
+  o.t_arm = 15;
+  o.t_d = 2;
+  o.t_angle_deg = 150;
+  for (const int gap : {4, 12, 14}) {
+    std::vector<cv::Point2d> curve;
+    for (int x = 0; x <= 100; ++x) {
+      if (x <= 50 || x >= 50 + gap)
+        curve.emplace_back(x, 0.8 * std::abs(x - (50 + 0.5 * gap)));
+    }
+    const auto corners = detectCorners(curve, false, o);
+    ASSERT_EQ(corners.size(), 1u) << gap;
+    const Corner& c = corners.front();
+    EXPECT_LE(cv::norm(c.vertex - c.point), 0.75)
+        << "gap " << gap << ": vertex " << c.vertex.x << " beside point " << c.point.x;
+  }
+}
+
 // The boundary of a digitised disc of radius r, as pixel centres (8-connected, traced).
 std::vector<cv::Point2d> digitisedCircle(double r, cv::Point2d c) {
   cv::Mat m = cv::Mat::zeros(static_cast<int>(2 * c.y), static_cast<int>(2 * c.x), CV_8UC1);
