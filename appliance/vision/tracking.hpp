@@ -76,9 +76,10 @@ struct TrackOptions {
   // shoulders, not the scan's.
   bool follow_body = true;
   // A band whose width differs from the scan's by more than this fraction is not the legs
-  // alone (a hand or a bag beside them, another stance): that frame's shift is not measured,
-  // and the last measured one stands.
-  double max_legs_width_change = 0.25;
+  // alone (a hand or a bag beside them, another stance, a leg out of the frame): that frame's
+  // shift is not measured, and the last measured one stands. Where one side alone changed,
+  // the band's middle is off by half the change: at 0.1, 3.5 % of the legs' width.
+  double max_legs_width_change = 0.1;
   void check() const;  // throws std::invalid_argument naming the field
 };
 

@@ -167,6 +167,9 @@ TEST_F(TrackTest, JointsThatAreNotSeenAreLostNotGuessed) {
     EXPECT_EQ(arm.wrist_joint.state, vision::JointState::Lost);
     EXPECT_FALSE(arm.shoulder_joint.reason.empty());
   }
+  // The legs' band lost its left leg's outer part (its width 21 % less): no sideways shift is
+  // read from it, or both shoulders would move 7.5 px, the left one onto the flank.
+  EXPECT_FALSE(r.frames[1].legs_shift_px) << *r.frames[1].legs_shift_px;
   const auto& left = r.frames[1].arms[0];
   const auto& right = r.frames[1].arms[1];
   EXPECT_EQ(left.shoulder_joint.state, vision::JointState::Lost) << left.shoulder_joint.angle_deg;
