@@ -181,6 +181,27 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     analyse(v,
             [&](const vision::Silhouette& s) { return vision::analyseTPose(s, options.joints); });
   }
+  // The arms-side view is the front camera's, of the same person standing in the same place:
+  // only the arms have turned about their own axes, palms forward, and the shoulder joints
+  // have not moved. They are the front view's, moved sideways as far as the legs' band moved
+  // (a step aside between the shots). The front view's palms-down armpit is the better corner:
+  // palms forward, the armpit rounds into a long arc where the opening angle is flat within
+  // a degree, and which of its near-equal minima wins moved the shoulder by up to 14 px on
+  // people 10 % larger than the sample.
+  if (ready(ViewId::Front) && ready(ViewId::ArmsSide)) {
+    const auto front_legs = vision::legsBandOf(*outcomes[ViewId::Front].silhouette, options.joints);
+    const auto arms_side_legs =
+        vision::legsBandOf(*outcomes[ViewId::ArmsSide].silhouette, options.joints);
+    if (front_legs && arms_side_legs) {
+      const double step = arms_side_legs->middle_x - front_legs->middle_x;
+      vision::ViewAnalysis& arms_side = outcomes[ViewId::ArmsSide].analysis;
+      for (const char* joint : {"l_shoulder", "r_shoulder", "l_armpit", "r_armpit"}) {
+        arms_side.joints[joint] =
+            outcomes[ViewId::Front].analysis.joints.at(joint) + cv::Point2d(step, 0.0);
+      }
+      arms_side.quality.push_back("shoulders_from_front_view");
+    }
+  }
   vision::BodyParameters body;
   const vision::Joints2D* front_joints =
       ready(ViewId::Front) ? &outcomes[ViewId::Front].analysis.joints : nullptr;

@@ -239,5 +239,39 @@ TEST(SampleMaskTest, TheJointViewOfAWiderOrSquatterPersonFindsTheSameJoints) {
   }
 }
 
+// The arms-side view's shoulders are the front view's, moved as far sideways as the legs: here
+// the subject of the arms-side shot stands 12 px to the image right (composited over the
+// plate by its exact mask), and its shoulders must follow by that much.
+TEST(SampleStepTest, TheArmsSideShouldersAreTheFrontOnesMovedWithTheLegs) {
+  std::vector<scan::StepError> errors;
+  CaptureImages images = loadCapture(kSample, errors);
+  const cv::Mat mask =
+      cv::imread((kSample / "masks" / "armsside_front.png").string(), cv::IMREAD_GRAYSCALE);
+  if (!errors.empty() || mask.empty())
+    GTEST_SKIP() << "sample booth not found at " << kSample;
+  constexpr int kStep = 12;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, kStep, 0, 1, 0);
+  cv::Mat moved, moved_mask;
+  cv::Mat& arms_side = images.views.at(scan::ViewId::ArmsSide);
+  cv::warpAffine(arms_side, moved, shift, arms_side.size());
+  cv::warpAffine(mask, moved_mask, shift, mask.size());
+  arms_side = images.background_front.clone();
+  moved.copyTo(arms_side, moved_mask);
+  const fs::path out = fs::temp_directory_path() / ("bodybooth-step-" + std::to_string(::getpid()));
+  const scan::Manifest m = processCapture(images, out, PipelineOptions{}, errors);
+  fs::remove_all(out);
+  ASSERT_TRUE(m.ok());
+  const scan::View& front = m.views.at(scan::ViewId::Front);
+  const scan::View& moved_view = m.views.at(scan::ViewId::ArmsSide);
+  for (const char* joint : {"l_shoulder", "r_shoulder"}) {
+    const Eigen::Vector2d d = moved_view.joints.at(joint) - front.joints.at(joint);
+    EXPECT_NEAR(d.x(), kStep, 0.5) << joint;
+    EXPECT_EQ(d.y(), 0.0) << joint;
+  }
+  EXPECT_NE(
+      std::find(moved_view.quality.begin(), moved_view.quality.end(), "shoulders_from_front_view"),
+      moved_view.quality.end());
+}
+
 }  // namespace
 }  // namespace bodybooth::pipeline
