@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ctime>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -188,11 +189,16 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   // palms forward, the armpit rounds into a long arc where the opening angle is flat within
   // a degree, and which of its near-equal minima wins moved the shoulder by up to 14 px on
   // people 10 % larger than the sample.
-  if (ready(ViewId::Front) && ready(ViewId::ArmsSide)) {
-    const auto front_legs = vision::legsBandOf(*outcomes[ViewId::Front].silhouette, options.joints);
-    const auto arms_side_legs =
-        vision::legsBandOf(*outcomes[ViewId::ArmsSide].silhouette, options.joints);
-    if (front_legs && arms_side_legs) {
+  // The legs' band of a view with a silhouette; nullopt without one or when it is cut off.
+  auto legsOf = [&](ViewId v) -> std::optional<vision::RowBand> {
+    const auto it = outcomes.find(v);
+    if (it == outcomes.end() || !it->second.silhouette)
+      return std::nullopt;
+    return vision::legsBandOf(*it->second.silhouette, options.joints);
+  };
+  const std::optional<vision::RowBand> front_legs = legsOf(ViewId::Front);
+  if (front_legs && ready(ViewId::Front) && ready(ViewId::ArmsSide)) {
+    if (const auto arms_side_legs = legsOf(ViewId::ArmsSide)) {
       const double step = arms_side_legs->middle_x - front_legs->middle_x;
       vision::ViewAnalysis& arms_side = outcomes[ViewId::ArmsSide].analysis;
       for (const char* joint : {"l_shoulder", "r_shoulder", "l_armpit", "r_armpit"}) {
@@ -229,13 +235,11 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     manifest.body[std::string(side) + "hand_px"] = lengths->hand_px;
   }
   // The legs' band of the front T-pose: tracking follows the body's sideways steps with it.
-  if (const auto it = outcomes.find(ViewId::Front); it != outcomes.end() && it->second.silhouette) {
-    if (const auto legs = vision::legsBandOf(*it->second.silhouette, options.joints)) {
-      manifest.body["legs_top_row_px"] = legs->top_row;
-      manifest.body["legs_bottom_row_px"] = legs->bottom_row;
-      manifest.body["legs_middle_px"] = legs->middle_x;
-      manifest.body["legs_width_px"] = legs->width;
-    }
+  if (front_legs) {
+    manifest.body["legs_top_row_px"] = front_legs->top_row;
+    manifest.body["legs_bottom_row_px"] = front_legs->bottom_row;
+    manifest.body["legs_middle_px"] = front_legs->middle_x;
+    manifest.body["legs_width_px"] = front_legs->width;
   }
 
   for (const ViewId v : scan::kAllViews) {

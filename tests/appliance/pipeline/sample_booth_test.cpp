@@ -191,7 +191,7 @@ TEST(SampleMaskTest, TheShouldersStayOnTheArmsAxisAsTheBodyGrows) {
 //   view had failed as "no elbow corner" (the unstretched exact mask too).
 // - Narrower, the wrist's bend shows as two corners and the hand's was taken: the wrists
 //   were 13 px out.
-TEST(SampleMaskTest, TheJointViewOfAWiderOrSquatterPersonFindsTheSameJoints) {
+TEST(SampleMaskTest, TheJointViewOfAWiderSquatterOrNarrowerPersonFindsTheSameJoints) {
   const auto load = [](const char* name) {
     return cv::imread((kSample / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
   };
