@@ -24,7 +24,15 @@ vision::ArmModel armOf(const v1::TrackedArm& a, const std::string& name,
     need(std::isfinite(v) && v > 0 && v < m.width(), name + "." + field,
          "must be a length in pixels");
   need(a.outward() == 1 || a.outward() == -1, name + ".outward", "must be 1 or -1");
-  return {{a.shoulder_x(), a.shoulder_y()}, a.upper_px(), a.lower_px(), a.hand_px(), a.outward()};
+  for (const auto& [field, v] :
+       {std::pair{"upper_offset_px", a.upper_offset_px()}, {"fore_offset_px", a.fore_offset_px()}})
+    need(std::isfinite(v) && std::abs(v) < 0.5 * a.lower_px(), name + "." + field,
+         "must be an offset within the arm");
+  vision::ArmModel arm{
+      {a.shoulder_x(), a.shoulder_y()}, a.upper_px(), a.lower_px(), a.hand_px(), a.outward()};
+  arm.upper_offset_px = a.upper_offset_px();
+  arm.fore_offset_px = a.fore_offset_px();
+  return arm;
 }
 
 }  // namespace

@@ -197,13 +197,14 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     return vision::legsBandOf(*it->second.silhouette, options.joints);
   };
   const std::optional<vision::RowBand> front_legs = legsOf(ViewId::Front);
+  std::optional<double> arms_side_step;  // how far the legs moved from the front view
   if (front_legs && ready(ViewId::Front) && ready(ViewId::ArmsSide)) {
     if (const auto arms_side_legs = legsOf(ViewId::ArmsSide)) {
-      const double step = arms_side_legs->middle_x - front_legs->middle_x;
+      arms_side_step = arms_side_legs->middle_x - front_legs->middle_x;
       vision::ViewAnalysis& arms_side = outcomes[ViewId::ArmsSide].analysis;
       for (const char* joint : {"l_shoulder", "r_shoulder", "l_armpit", "r_armpit"}) {
         arms_side.joints[joint] =
-            outcomes[ViewId::Front].analysis.joints.at(joint) + cv::Point2d(step, 0.0);
+            outcomes[ViewId::Front].analysis.joints.at(joint) + cv::Point2d(*arms_side_step, 0.0);
       }
       arms_side.quality.push_back("shoulders_from_front_view");
     }
@@ -221,7 +222,17 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
       fail(v, "arm joints", "no arm lengths (the joint view failed)");
       continue;
     }
-    vision::locateArmJoints(*outcomes[v].silhouette, body, options.joints, outcomes[v].analysis);
+    if (v == ViewId::ArmsSide && arms_side_step && ready(ViewId::Front)) {
+      // The same holds for the elbows and wrists: the bones have not moved. Palms forward, the
+      // muscles on the arm's front face up, and the silhouette's centre line runs above the
+      // bones by the arm's eccentricity (on the sample 3–4 px at the elbow); palms down it lies
+      // across the camera's view. Only the hands are this view's own.
+      vision::placeArmJointsAt(*outcomes[v].silhouette, outcomes[ViewId::Front].analysis.joints,
+                               cv::Point2d(*arms_side_step, 0.0), body, outcomes[v].analysis);
+      outcomes[v].analysis.quality.push_back("elbows_and_wrists_from_front_view");
+    } else {
+      vision::locateArmJoints(*outcomes[v].silhouette, body, options.joints, outcomes[v].analysis);
+    }
     recordFailure(v);
   }
   analyse(ViewId::Side,
@@ -233,6 +244,10 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     manifest.body[std::string(side) + "upper_arm_px"] = lengths->upper_px;
     manifest.body[std::string(side) + "lower_arm_px"] = lengths->lower_px;
     manifest.body[std::string(side) + "hand_px"] = lengths->hand_px;
+    if (lengths->upper_offset_px != 0.0 || lengths->fore_offset_px != 0.0) {
+      manifest.body[std::string(side) + "upper_arm_offset_px"] = lengths->upper_offset_px;
+      manifest.body[std::string(side) + "forearm_offset_px"] = lengths->fore_offset_px;
+    }
   }
   // The legs' band of the front T-pose: tracking follows the body's sideways steps with it.
   if (front_legs) {
@@ -296,6 +311,19 @@ vision::TrackingModel trackingModelOf(const scan::Manifest& m) {
     model.arms[static_cast<size_t>(a)] = {need(p + "shoulder"), length(p + "upper_arm_px"),
                                           length(p + "lower_arm_px"), length(p + "hand_px"),
                                           a == 0 ? 1 : -1};
+    // The centre lines' offsets are optional (older scans, or no arms-side view): the bones
+    // are then taken to run along the centre lines.
+    for (auto [name, value] :
+         {std::pair{p + "upper_arm_offset_px", &model.arms[static_cast<size_t>(a)].upper_offset_px},
+          std::pair{p + "forearm_offset_px", &model.arms[static_cast<size_t>(a)].fore_offset_px}}) {
+      const auto it = m.body.find(name);
+      if (it == m.body.end())
+        continue;
+      if (!std::isfinite(it->second) || std::abs(it->second) > 0.5 * length(p + "lower_arm_px"))
+        throw std::invalid_argument("the body parameter \"" + name +
+                                    "\" is not an offset within the arm");
+      *value = it->second;
+    }
   }
   // Left/right: the subject's left arm appears on the image side its shoulder is on.
   if (model.arms[0].shoulder.x() < model.arms[1].shoulder.x()) {

@@ -522,6 +522,92 @@ void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
   }
 }
 
+namespace {
+
+// How far the silhouette's centre line runs on the flexor side of the bone a→b (side `dir`):
+// palms forward, the flexor side is up. The centre line's offset is measured across the
+// bone between fractions t0 and t1 of its length, and a straight line through those offsets
+// gives it at fraction `at`. nullopt with fewer than 5 whole crossings.
+std::optional<double> centreLineOffset(const cv::Mat& mask, cv::Point2d a, cv::Point2d b, int dir,
+                                       double t0, double t1, double at) {
+  const double length = norm(b - a);
+  if (length < 1.0)
+    return std::nullopt;
+  const cv::Point2d u = (b - a) / length;
+  const cv::Point2d flexor = dir > 0 ? cv::Point2d(u.y, -u.x) : cv::Point2d(-u.y, u.x);
+  auto depth = [&](cv::Point2d p, cv::Point2d n) -> std::optional<double> {
+    for (double d = 0.0; d <= length; d += 0.25) {
+      const cv::Point2d q = p + d * n;
+      if (!inside(mask, static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))))
+        return d;
+    }
+    return std::nullopt;
+  };
+  std::vector<cv::Point2d> samples;  // (t, offset)
+  for (double t = t0 * length; t <= t1 * length; t += 1.0) {
+    const cv::Point2d p = a + t * u;
+    const auto up = depth(p, flexor);
+    const auto down = depth(p, -flexor);
+    if (up && down && *up > 0.0 && *down > 0.0)
+      samples.emplace_back(t, 0.5 * (*up - *down));
+  }
+  if (samples.size() < 5)
+    return std::nullopt;
+  double st = 0, so = 0, stt = 0, sto = 0;
+  for (const cv::Point2d& q : samples) {
+    st += q.x;
+    so += q.y;
+    stt += q.x * q.x;
+    sto += q.x * q.y;
+  }
+  const double n = static_cast<double>(samples.size());
+  const double slope = (n * sto - st * so) / std::max(n * stt - st * st, 1e-9);
+  return (so - slope * st) / n + slope * at * length;
+}
+
+}  // namespace
+
+void placeArmJointsAt(const Silhouette& silhouette, const Joints2D& joints, cv::Point2d shift,
+                      BodyParameters& body, ViewAnalysis& out) {
+  const cv::Mat mask = cutMask(silhouette);
+  for (const Side& side : {kLeft, kRight}) {
+    std::optional<ArmLengths>& lengths = side.dir > 0 ? body.left : body.right;
+    const auto elbow = joints.find(key(side, "elbow"));
+    const auto wrist = joints.find(key(side, "wrist"));
+    if (!lengths || elbow == joints.end() || wrist == joints.end()) {
+      out.failure =
+          StepFailure{"arm joints", std::string("no ") + side.name + " elbow and wrist to place"};
+      return;
+    }
+    const cv::Point2d e = elbow->second + shift;
+    const cv::Point2d w = wrist->second + shift;
+    for (const cv::Point2d& p : {e, w}) {
+      if (!inside(mask, static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)))) {
+        out.failure = StepFailure{"arm joints", std::string("the ") + side.name +
+                                                    " arm is not where it was in the front view "
+                                                    "(keep the arms still between the shots)"};
+        return;
+      }
+    }
+    out.joints[key(side, "elbow")] = e;
+    out.joints[key(side, "wrist")] = w;
+    // The upper arm from past the armpit and the sleeve's end, the forearm between the bends;
+    // both extrapolated to the elbow.
+    if (const auto s = joints.find(key(side, "shoulder")); s != joints.end()) {
+      lengths->upper_offset_px =
+          centreLineOffset(mask, s->second + shift, e, side.dir, 0.45, 0.85, 1.0).value_or(0.0);
+    }
+    lengths->fore_offset_px = centreLineOffset(mask, e, w, side.dir, 0.3, 0.8, 0.0).value_or(0.0);
+    const auto tip = findFingertip(mask, e, w, 2.0 * lengths->lower_px);
+    if (!tip) {
+      out.failure =
+          StepFailure{"fingertip", std::string("no hand beyond the ") + side.name + " wrist"};
+      return;
+    }
+    out.joints[key(side, "fingertip")] = *tip;
+  }
+}
+
 ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,
                               const JointOptions& o, BodyParameters& body) {
   ViewAnalysis out;

@@ -66,6 +66,11 @@ struct ArmLengths {
   double upper_px = 0;  // L_up: shoulder to elbow
   double lower_px = 0;  // L_low: elbow to wrist
   double hand_px = 0;   // wrist to fingertip
+  // Measured in the arms-side view (palms forward; 0 = not measured): how far the upper arm's
+  // and the forearm's centre lines run above the bones at the elbow. The bones run along the
+  // arm's back, the muscles bulge on its front.
+  double upper_offset_px = 0;
+  double fore_offset_px = 0;
 };
 struct BodyParameters {
   std::optional<ArmLengths> left;
@@ -90,6 +95,12 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const JointOptions& opti
 // the shoulders), from the arm lengths of the joint view; sets analysis.failure on failure.
 void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
                      const JointOptions& options, ViewAnalysis& analysis);
+// Arms-side view: adds the elbows and wrists at `joints`' (the front view's, of the same
+// pose) moved by `shift`, and the fingertips beyond them (reach: the arm lengths), to its
+// analysis, and measures the arms' centre-line offsets into `body`; sets analysis.failure on
+// failure.
+void placeArmJointsAt(const Silhouette& silhouette, const Joints2D& joints, cv::Point2d shift,
+                      BodyParameters& body, ViewAnalysis& analysis);
 // Joint view: shoulders, elbows, wrists and fingertips; fills `body` with the arm lengths.
 // `front_shoulders` (may be null) stands in when the joint view shows no armpit.
 ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,

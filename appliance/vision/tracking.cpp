@@ -167,6 +167,14 @@ std::optional<Vec2> onCircle(const Axis& axis, const Vec2& centre, double radius
   return (c1 - near).norm() <= (c2 - near).norm() ? c1 : c2;
 }
 
+// The bone's line under a limb's centre-line `axis`, `offset` px to its extensor side: palms
+// forward, the side away from the one the limb turns to as it is raised.
+Axis boneUnder(const Axis& axis, double offset, int outward) {
+  const Vec2& d = axis.direction;
+  const Vec2 flexor = outward > 0 ? Vec2(d.y(), -d.x()) : Vec2(-d.y(), d.x());
+  return {axis.point - offset * flexor, d};
+}
+
 // Where two axes cross (2D line intersection, thesis 2.1.12–13); nullopt when they are
 // parallel.
 std::optional<Vec2> crossing(const Axis& a, const Axis& b) {
@@ -369,14 +377,17 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
   // forearm's axis crosses the upper arm's (the skeleton's line from the shoulder to E', away
   // from both bends). The wrist lies on the forearm's axis at L_low. Without a forearm axis
   // (too little forearm in view) the elbow stays at E'.
+  // The bones run on the extensor side of the centre lines (the scan's offsets): the elbow is
+  // on the forearm bone's line, which meets its centre line at the wrist.
   const auto fore = forearmAxis(out.skeleton, elbow_at, *out.elbow, arm.lower_px, options);
   if (fore) {
     const Vec2 radial = (*out.elbow - arm.shoulder).normalized();
+    const Axis fore_bone = boneUnder(*fore, arm.fore_offset_px, arm.outward);
     std::optional<Vec2> elbow;
     if (std::abs(fore->direction.dot(radial)) >= options.max_elbow_cross_cos) {
-      elbow = onCircle(*fore, arm.shoulder, arm.upper_px, *out.elbow);
+      elbow = onCircle(fore_bone, arm.shoulder, arm.upper_px, *out.elbow);
     } else if (const auto upper = upperArmAxis(out.skeleton, elbow_at, arm)) {
-      elbow = crossing(*upper, *fore);
+      elbow = crossing(boneUnder(*upper, arm.upper_offset_px, arm.outward), fore_bone);
     }
     if (elbow)
       out.elbow = elbow;
@@ -402,7 +413,11 @@ ArmTrack trackArm(const cv::Mat& silhouette, const ArmModel& arm, const TrackOpt
     out.elbow_joint = out.wrist_joint = lost("the skeleton ends before the wrist");
     return out;
   }
-  out.wrist = fore ? *out.elbow + arm.lower_px * fore->direction : *wrist_on_skeleton;
+  out.wrist = *wrist_on_skeleton;
+  if (fore) {
+    const Vec2 ahead = *out.elbow + arm.lower_px * fore->direction;
+    out.wrist = onCircle(*fore, *out.elbow, arm.lower_px, ahead).value_or(ahead);
+  }
   const double forearm = elevationDeg(*out.elbow, *out.wrist, arm.outward);
   out.elbow_joint = {JointState::Tracked, forearm - upper, coverage, ""};
   const Vec2 end(tip.x, tip.y);
@@ -446,6 +461,8 @@ TrackingModel TrackingModel::scaledTo(int frame_width) const {
     a.upper_px *= s;
     a.lower_px *= s;
     a.hand_px *= s;
+    a.upper_offset_px *= s;
+    a.fore_offset_px *= s;
   }
   m.neck *= s;
   m.head_top *= s;

@@ -38,6 +38,11 @@ struct ArmModel {
   double lower_px = 0;  // L_low
   double hand_px = 0;   // wrist to fingertip
   int outward = 1;      // +1: the arm points to image right (the subject's left), −1: left
+  // How far the upper arm's and the forearm's centre lines run on the flexor side of the
+  // bones at the elbow (the scan's arms-side view; palms forward the flexor side is up, the
+  // side the forearm bends to). 0: the bones run along the centre lines.
+  double upper_offset_px = 0;
+  double fore_offset_px = 0;
 };
 
 struct TrackOptions {

@@ -64,7 +64,8 @@ struct Manifest {
   std::optional<double> skew_ms;  // front/side capture skew
   std::map<ViewId, View> views;
   // 2D body parameters in pixels of the front camera, e.g. "l_upper_arm_px" (L_up),
-  // "l_lower_arm_px" (L_low), "l_hand_px".
+  // "l_lower_arm_px" (L_low), "l_hand_px", "l_upper_arm_offset_px" and "l_forearm_offset_px"
+  // (how far the arm's centre lines run above its bones at the elbow, palms forward).
   std::map<std::string, double> body;
   std::vector<StepError> errors;  // every failed step of the scan, in order
 

@@ -136,6 +136,8 @@ void fillTracking(wire::v1::StartTracking& t, const TrackingArgs& a) {
     out->set_lower_px(arm.lower_px);
     out->set_hand_px(arm.hand_px);
     out->set_outward(arm.outward);
+    out->set_upper_offset_px(arm.upper_offset_px);
+    out->set_fore_offset_px(arm.fore_offset_px);
   }
   w->set_neck_x(m.neck.x());
   w->set_neck_y(m.neck.y());

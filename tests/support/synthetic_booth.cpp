@@ -164,10 +164,28 @@ Skeleton build(const BodyShape& b, Pose pose) {
     sk.joints[p + "elbow"] = elbow;
     sk.joints[p + "wrist"] = wrist;
     sk.joints[p + "fingertip"] = tip;
-    sk.primitives.push_back(
-        {Primitive::Kind::Capsule, shoulder, elbow, {b.arm_radius, 0, 0}, b.skin, b.skin});
-    sk.primitives.push_back(
-        {Primitive::Kind::Capsule, elbow, wrist, {b.forearm_radius, 0, 0}, b.skin, b.skin});
+    // The flexor side of each segment: up in the frontal plane with the palms forward (the
+    // side the forearm flexes to), forward with the palms down.
+    const Vec3 upper_flexor =
+        pose.palms_forward ? armDirection(side, upper_elevation + 90.0) : Vec3(0, -1, 0);
+    const Vec3 fore_flexor =
+        pose.palms_forward ? armDirection(side, fore_elevation + 90.0) : Vec3(0, -1, 0);
+    const double upper_offset =
+        b.elbow_depth > 0 ? std::max(0.0, b.arm_radius - b.elbow_depth) : 0.0;
+    const double fore_offset =
+        b.elbow_depth > 0 ? std::max(0.0, b.forearm_radius - b.elbow_depth) : 0.0;
+    sk.primitives.push_back({Primitive::Kind::Capsule,
+                             shoulder,
+                             elbow + upper_offset * upper_flexor,
+                             {b.arm_radius, 0, 0},
+                             b.skin,
+                             b.skin});
+    sk.primitives.push_back({Primitive::Kind::Capsule,
+                             elbow + fore_offset * fore_flexor,
+                             wrist,
+                             {b.forearm_radius, 0, 0},
+                             b.skin,
+                             b.skin});
     // The hand: flat, wide across the palm, along hand_dir.
     const double thin = 0.014 * k, wide = 0.042 * k;
     const Vec3 radii =
@@ -269,6 +287,13 @@ BodyShape randomShape(unsigned seed) {
   b.skin = cv::Vec3b(static_cast<uint8_t>(120 * tone), static_cast<uint8_t>(150 * tone),
                      static_cast<uint8_t>(205 * tone));
   return b;
+}
+
+ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera) {
+  if (shape.elbow_depth <= 0)
+    return {};
+  return {sidewaysShiftPx(camera, std::max(0.0, shape.arm_radius - shape.elbow_depth)),
+          sidewaysShiftPx(camera, std::max(0.0, shape.forearm_radius - shape.elbow_depth))};
 }
 
 double sidewaysShiftPx(const PinholeCamera& camera, double metres) {

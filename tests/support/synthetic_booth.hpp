@@ -58,6 +58,13 @@ struct BodyShape {
   double hand = 0.19;
   double arm_radius = 0.045;
   double forearm_radius = 0.035;
+  // The elbow's axis this far inside the extensor (back) skin, or 0: the bones run along the
+  // arm's centre lines. In people the bones run along the arm's back and the muscles bulge on
+  // its front: the arm capsules' axes then leave the bone line towards the flexor side, to
+  // radius − depth at the elbow. Seen when the palms face forward (the elbow then bends in the
+  // image plane). On the sample's mesh the centre lines run 10 mm (forearm) and 20 mm (upper
+  // arm) above the bones at the elbow, palms forward.
+  double elbow_depth = 0;
   double torso_half_depth = 0.12;
   double hip_height = 0.90;
   bool feet_apart = true;          // false: the legs stand together, no gap between them
@@ -85,6 +92,14 @@ Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
 // How far in `camera`'s image a step of `metres` to the subject's left (Pose::sideways_m)
 // moves the body (px; the body stands at the booth's spot, in a plane parallel to the image).
 double sidewaysShiftPx(const PinholeCamera& camera, double metres);
+
+// How far the upper arm's and the forearm's centre lines run on the flexor side of the bones
+// at the elbow with the palms forward (BodyShape::elbow_depth), in `camera`'s image (px).
+struct ElbowOffsets {
+  double upper_px = 0;
+  double fore_px = 0;
+};
+ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera);
 
 // The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);

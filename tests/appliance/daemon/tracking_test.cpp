@@ -46,6 +46,12 @@ TEST(TrackingWireTest, TheModelIsReadAndEachBadFieldNamed) {
   EXPECT_DOUBLE_EQ(m.arms[1].shoulder.x(), 580);
   EXPECT_DOUBLE_EQ(m.arms[0].hand_px, 90);
   EXPECT_DOUBLE_EQ(m.head_top.y(), 120);
+  EXPECT_DOUBLE_EQ(m.arms[0].fore_offset_px, 0);  // none sent: the bones on the centre lines
+  v1::TrackingModel offsets = goodModel();
+  offsets.mutable_left()->set_upper_offset_px(6.5);
+  offsets.mutable_left()->set_fore_offset_px(3.2);
+  EXPECT_DOUBLE_EQ(trackingModelOf(offsets).arms[0].upper_offset_px, 6.5);
+  EXPECT_DOUBLE_EQ(trackingModelOf(offsets).arms[0].fore_offset_px, 3.2);
 
   v1::TrackingModel bad = goodModel();
   bad.set_width(0);
@@ -62,6 +68,12 @@ TEST(TrackingWireTest, TheModelIsReadAndEachBadFieldNamed) {
   bad = goodModel();
   bad.mutable_right()->set_outward(1);
   EXPECT_EQ(refusal(bad), "tracking model: outward must differ between the arms");
+  bad = goodModel();
+  bad.mutable_left()->set_fore_offset_px(std::nan(""));
+  EXPECT_EQ(refusal(bad), "tracking model: left.fore_offset_px must be an offset within the arm");
+  bad = goodModel();
+  bad.mutable_right()->set_upper_offset_px(-80);
+  EXPECT_EQ(refusal(bad), "tracking model: right.upper_offset_px must be an offset within the arm");
   bad = goodModel();
   bad.set_head_top_y(400);
   EXPECT_EQ(refusal(bad), "tracking model: head_top must be above the neck");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -242,7 +243,11 @@ TEST(SampleMaskTest, TheJointViewOfAWiderSquatterOrNarrowerPersonFindsTheSameJoi
 // The arms-side view's shoulders are the front view's, moved as far sideways as the legs: here
 // the subject of the arms-side shot stands 12 px to the image right (composited over the
 // plate by its exact mask), and its shoulders must follow by that much.
-TEST(SampleStepTest, TheArmsSideShouldersAreTheFrontOnesMovedWithTheLegs) {
+// The arms-side shot is the front camera's, of the same person in the same place, with the arms
+// turned about their own axes: its shoulders, elbows and wrists are the front view's, moved
+// with the legs. Its silhouette measures how far the arms' centre lines run above the bones
+// (the sample's mesh: 10 mm for the forearm, 20 mm for the upper arm, palms forward).
+TEST(SampleStepTest, TheArmsSideJointsAreTheFrontOnesMovedWithTheLegs) {
   std::vector<scan::StepError> errors;
   CaptureImages images = loadCapture(kSample, errors);
   const cv::Mat mask =
@@ -263,14 +268,29 @@ TEST(SampleStepTest, TheArmsSideShouldersAreTheFrontOnesMovedWithTheLegs) {
   ASSERT_TRUE(m.ok());
   const scan::View& front = m.views.at(scan::ViewId::Front);
   const scan::View& moved_view = m.views.at(scan::ViewId::ArmsSide);
-  for (const char* joint : {"l_shoulder", "r_shoulder"}) {
+  for (const char* joint :
+       {"l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
     const Eigen::Vector2d d = moved_view.joints.at(joint) - front.joints.at(joint);
     EXPECT_NEAR(d.x(), kStep, 0.5) << joint;
     EXPECT_EQ(d.y(), 0.0) << joint;
   }
-  EXPECT_NE(
-      std::find(moved_view.quality.begin(), moved_view.quality.end(), "shoulders_from_front_view"),
-      moved_view.quality.end());
+  for (const char* flag : {"shoulders_from_front_view", "elbows_and_wrists_from_front_view"}) {
+    EXPECT_NE(std::find(moved_view.quality.begin(), moved_view.quality.end(), flag),
+              moved_view.quality.end())
+        << flag;
+  }
+  // 1 px is 3.3 mm at the subject.
+  for (const char* side : {"l_", "r_"}) {
+    const double fore = m.body.at(std::string(side) + "forearm_offset_px");
+    const double upper = m.body.at(std::string(side) + "upper_arm_offset_px");
+    std::printf(
+        "%s centre lines above the bones at the elbow: forearm %.1f px, upper arm %.1f px\n", side,
+        fore, upper);
+    EXPECT_GT(fore, 1.5) << side;
+    EXPECT_LT(fore, 5.0) << side;
+    EXPECT_GT(upper, 4.0) << side;
+    EXPECT_LT(upper, 9.0) << side;
+  }
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "appliance/vision/silhouette.hpp"
 #include "tests/support/synthetic_booth.hpp"
@@ -116,6 +118,51 @@ TEST(JointsTest, TheJointViewFindsTheElbowsOfFlatOrLowUpperArms) {
         EXPECT_LT(std::hypot(found.x - truth.x(), found.y - truth.y()), 5.0)
             << "seed " << seed << ", upper arms " << upper << "°: " << joint;
       }
+    }
+  }
+}
+
+// Palms forward, the arm's centre lines run above its bones (the muscles bulge on the arm's
+// front): the arms-side view takes the bones from the front view and measures those offsets,
+// on people with centred and with eccentric arms. A front view's arm that is not in this
+// view (the arms moved between the shots) is refused, naming the arm.
+TEST(JointsTest, TheArmsSideViewMeasuresHowFarTheArmsRunAboveTheirBones) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  for (const unsigned seed : {3u, 6u}) {
+    for (const bool eccentric : {false, true}) {
+      synth::BodyShape shape = synth::randomShape(seed);
+      shape.elbow_depth = eccentric ? 0.02 * shape.stature / 1.72 : 0.0;
+      const synth::Rendered r = synth::render(shape, synth::Pose::ArmsSide, camera, plate, 2);
+      const SilhouetteResult s = extractSilhouette(r.mask, SilhouetteOptions{});
+      ASSERT_TRUE(s.silhouette) << s.failure->reason;
+      Joints2D bones;
+      for (const char* joint :
+           {"l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
+        bones[joint] = {r.joints.at(joint).x(), r.joints.at(joint).y()};
+      }
+      BodyParameters body;
+      for (auto* arm : {&body.left, &body.right}) {
+        *arm = ArmLengths{};
+        (*arm)->lower_px = (r.joints.at("l_wrist") - r.joints.at("l_elbow")).norm();
+      }
+      ViewAnalysis a;
+      placeArmJointsAt(*s.silhouette, bones, {0.0, 0.0}, body, a);
+      ASSERT_FALSE(a.failure) << a.failure->step << ": " << a.failure->reason;
+      const synth::ElbowOffsets truth = synth::elbowOffsetsPx(shape, camera);
+      for (const auto& arm : {body.left, body.right}) {
+        std::printf("seed %u%s: upper arm %.2f px (truth %.2f), forearm %.2f px (truth %.2f)\n",
+                    seed, eccentric ? " eccentric" : "", arm->upper_offset_px, truth.upper_px,
+                    arm->fore_offset_px, truth.fore_px);
+        EXPECT_NEAR(arm->upper_offset_px, truth.upper_px, 1.0) << "seed " << seed;
+        EXPECT_NEAR(arm->fore_offset_px, truth.fore_px, 0.5) << "seed " << seed;
+      }
+      EXPECT_EQ(a.joints.at("l_elbow"), bones.at("l_elbow"));
+      EXPECT_TRUE(a.joints.contains("l_fingertip") && a.joints.contains("r_fingertip"));
+      ViewAnalysis moved;
+      placeArmJointsAt(*s.silhouette, bones, {0.0, -60.0}, body, moved);
+      ASSERT_TRUE(moved.failure);
+      EXPECT_NE(moved.failure->reason.find("left arm"), std::string::npos) << moved.failure->reason;
     }
   }
 }

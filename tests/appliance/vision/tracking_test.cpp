@@ -34,11 +34,14 @@ synth::Rendered film(unsigned seed, const synth::Pose& pose) {
   return synth::render(synth::randomShape(seed), pose, camera(), plate(), 2);
 }
 
-// An arm as a scan gives it, from the projected joints: the subject's left (image right,
-// prefix "l_") or right ("r_").
-ArmModel armOf(const synth::Rendered& r, const std::string& side) {
+// An arm as a scan gives it, from the projected joints of person `seed`: the subject's left
+// (image right, prefix "l_") or right ("r_").
+ArmModel armOf(const synth::Rendered& r, const std::string& side, unsigned seed) {
   auto at = [&](const char* joint) { return r.joints.at(side + joint); };
+  const synth::ElbowOffsets offsets = synth::elbowOffsetsPx(synth::randomShape(seed), camera());
   ArmModel arm;
+  arm.upper_offset_px = offsets.upper_px;
+  arm.fore_offset_px = offsets.fore_px;
   arm.shoulder = at("shoulder");
   arm.upper_px = (at("elbow") - at("shoulder")).norm();
   arm.lower_px = (at("wrist") - at("elbow")).norm();
@@ -46,8 +49,8 @@ ArmModel armOf(const synth::Rendered& r, const std::string& side) {
   arm.outward = side == "l_" ? 1 : -1;
   return arm;
 }
-ArmModel leftArm(const synth::Rendered& r) {
-  return armOf(r, "l_");
+ArmModel leftArm(const synth::Rendered& r, unsigned seed) {
+  return armOf(r, "l_", seed);
 }
 
 class TrackArmTest : public ::testing::Test {
@@ -59,7 +62,7 @@ class TrackArmTest : public ::testing::Test {
     pose_.wrist_bend_deg = wrist_deg;
     pose_.palms_forward = true;
     rendered_ = film(7, pose_);
-    arm_ = leftArm(rendered_);
+    arm_ = leftArm(rendered_, 7);
   }
   Eigen::Vector2d joint(const char* name) const { return rendered_.joints.at(name); }
   static cv::Point pixel(const Eigen::Vector2d& p) {
@@ -133,6 +136,47 @@ TEST_F(TrackArmTest, AHandOnSomethingLosesTheWrist) {
   EXPECT_FALSE(t.fingertip.has_value());
 }
 
+// People whose bones run along the arm's back (synth::BodyShape::elbow_depth), as people's do:
+// palms forward, the limbs' centre lines run above the bones, most at the elbow. With the
+// scan's offsets the elbow is placed on the bones; taken as centred, it reads the angles of
+// the centre lines.
+TEST(TrackArmBonesTest, TheElbowIsOnTheBonesUnderTheArmsCentreLines) {
+  for (const unsigned seed : {3u, 7u}) {
+    synth::BodyShape shape = synth::randomShape(seed);
+    shape.elbow_depth = 0.02 * shape.stature / 1.72;
+    const synth::ElbowOffsets offsets = synth::elbowOffsetsPx(shape, camera());
+    for (const auto& [upper, elbow] : {std::pair{-40.0, 30.0}, std::pair{-20.0, 60.0},
+                                       std::pair{0.0, 45.0}, std::pair{20.0, 20.0}}) {
+      synth::Pose pose;
+      pose.upper_elevation_deg = upper;
+      pose.elbow_flexion_deg = elbow;
+      pose.palms_forward = true;
+      const synth::Rendered r = synth::render(shape, pose, camera(), plate(), 2);
+      ArmModel arm = leftArm(r, seed);
+      arm.upper_offset_px = offsets.upper_px;
+      arm.fore_offset_px = offsets.fore_px;
+      const ArmTrack t = trackArm(r.mask, arm, {});
+      ArmModel centred = arm;
+      centred.upper_offset_px = centred.fore_offset_px = 0.0;
+      const ArmTrack c = trackArm(r.mask, centred, {});
+      const std::string where = "seed " + std::to_string(seed) + ", pose " + std::to_string(upper) +
+                                " / " + std::to_string(elbow);
+      ASSERT_EQ(t.elbow_joint.state, JointState::Tracked) << where << ": " << t.elbow_joint.reason;
+      ASSERT_EQ(c.elbow_joint.state, JointState::Tracked) << where << ": " << c.elbow_joint.reason;
+      const Eigen::Vector2d truth = r.joints.at("l_elbow");
+      const double on_bones = (*t.elbow - truth).norm(), on_centre = (*c.elbow - truth).norm();
+      std::printf(
+          "%s: elbow %.2f px from the truth (%.2f taken as centred), shoulder %.1f° "
+          "elbow %.1f°\n",
+          where.c_str(), on_bones, on_centre, t.shoulder_joint.angle_deg, t.elbow_joint.angle_deg);
+      EXPECT_LT(on_bones, 1.0) << where;
+      EXPECT_GT(on_centre, on_bones + 0.5) << where;
+      EXPECT_NEAR(t.shoulder_joint.angle_deg, upper, 2.0) << where;
+      EXPECT_NEAR(t.elbow_joint.angle_deg, elbow, 3.0) << where;
+    }
+  }
+}
+
 // Two people, the upper arm from 60° below to 20° above the horizontal, the elbow straight to
 // bent 120° (past the circle construction's ill-conditioned 90°), the hand bent down or up:
 // every shoulder and elbow is tracked within 3° and 5°, every wrist within 8° or lost with a
@@ -149,7 +193,7 @@ TEST(TrackArmSweepTest, EveryReadingIsRightOrLostAcrossElbowFlexions) {
           pose.wrist_bend_deg = wrist;
           pose.palms_forward = true;
           const synth::Rendered r = film(seed, pose);
-          const ArmTrack t = trackArm(r.mask, leftArm(r), {});
+          const ArmTrack t = trackArm(r.mask, leftArm(r, seed), {});
           const std::string where = "seed " + std::to_string(seed) + ", pose " +
                                     std::to_string(upper) + " / " + std::to_string(elbow) + " / " +
                                     std::to_string(wrist);
@@ -183,7 +227,7 @@ TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
       pose.elbow_flexion_deg = elbow;
       pose.palms_forward = true;
       const synth::Rendered r = film(seed, pose);
-      const ArmTrack t = trackArm(r.mask, leftArm(r), {});
+      const ArmTrack t = trackArm(r.mask, leftArm(r, seed), {});
       const std::string where = "seed " + std::to_string(seed) + ", elbow " + std::to_string(elbow);
       shoulders += t.shoulder_joint.state == JointState::Tracked;
       for (const auto& [joint, truth, tolerance] :
@@ -247,7 +291,7 @@ TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
 TEST(BodyTrackerTest, TheShouldersFollowTheLegs) {
   const synth::Rendered scan = film(4, synth::Pose::TPose);
   TrackingModel model;
-  model.arms = {armOf(scan, "l_"), armOf(scan, "r_")};
+  model.arms = {armOf(scan, "l_", 4), armOf(scan, "r_", 4)};
   model.neck = scan.joints.at("skullbase");
   model.head_top = scan.joints.at("head_top");
   model.width = 640;

@@ -85,14 +85,13 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
   return out;
 }
 
-// Targets 5°, 5°, 8°; the sample's frames read 4.7°, 6.7°, 4.0° (5.0°, 7.7°, 4.6° through
-// the MJPEG file). The ground truth's elbow is the rig's bone head, which sits at the arm's
-// lower contour when the elbow bends; the forearm's axis runs down the arm's middle.
-// A reading 25° off is a joint the frame does not show reported as tracked (the hand on a
-// shadow, say): none may be.
+// The targets, 5°, 5° and 8°: the sample's frames read 2.3°, 2.2°, 3.4° (2.6°, 3.3°, 3.6°
+// through the MJPEG file), with the elbow on the bones under the arm's centre lines (the
+// scan's offsets; 4.6°, 6.7°, 4.1° taken as centred). A reading 25° off is a joint the frame
+// does not show reported as tracked (the hand on a shadow, say): none may be.
 void expectTheFiguresReached(const AngleErrors& e) {
-  EXPECT_LT(e.rms[0], 5.5);
-  EXPECT_LT(e.rms[1], 8.5);
+  EXPECT_LT(e.rms[0], 5.0);
+  EXPECT_LT(e.rms[1], 5.0);
   EXPECT_LT(e.rms[2], 8.0);
   for (size_t j = 0; j < 3; ++j)
     EXPECT_LT(e.worst[j], 25.0) << vision::kJointNames[j];
