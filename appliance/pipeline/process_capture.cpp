@@ -215,25 +215,50 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   analyse(ViewId::Joint, [&](const vision::Silhouette& s) {
     return vision::analyseJointView(s, front_joints, options.joints, body);
   });
-  for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
-    if (!ready(v))
-      continue;
-    if (!body.left || !body.right) {
-      fail(v, "arm joints", "no arm lengths (the joint view failed)");
-      continue;
+  auto addQuality = [&](ViewId v, const char* flag) {
+    std::vector<std::string>& q = outcomes[v].analysis.quality;
+    if (std::find(q.begin(), q.end(), flag) == q.end())
+      q.emplace_back(flag);
+  };
+  // The arms of the T-pose views from the joint view's lengths.
+  auto placeArms = [&] {
+    for (const ViewId v : {ViewId::Front, ViewId::ArmsSide}) {
+      if (!ready(v))
+        continue;
+      if (!body.left || !body.right) {
+        fail(v, "arm joints", "no arm lengths (the joint view failed)");
+        continue;
+      }
+      if (v == ViewId::ArmsSide && arms_side_step && ready(ViewId::Front)) {
+        // The same holds for the elbows and wrists: the bones have not moved. Palms forward,
+        // the muscles on the arm's front face up, and the silhouette's centre lines run above
+        // the bones (on the sample 3 px at the forearm's end, 6 px at the upper arm's); palms
+        // down they lie across the camera's view. This view measures those offsets; only its
+        // hands are its own.
+        vision::placeArmJointsAt(*outcomes[v].silhouette, outcomes[ViewId::Front].analysis.joints,
+                                 cv::Point2d(*arms_side_step, 0.0), body, outcomes[v].analysis);
+        addQuality(v, "elbows_and_wrists_from_front_view");
+      } else {
+        vision::locateArmJoints(*outcomes[v].silhouette, body, options.joints,
+                                outcomes[v].analysis);
+      }
+      recordFailure(v);
     }
-    if (v == ViewId::ArmsSide && arms_side_step && ready(ViewId::Front)) {
-      // The same holds for the elbows and wrists: the bones have not moved. Palms forward, the
-      // muscles on the arm's front face up, and the silhouette's centre line runs above the
-      // bones by the arm's eccentricity (on the sample 3–4 px at the elbow); palms down it lies
-      // across the camera's view. Only the hands are this view's own.
-      vision::placeArmJointsAt(*outcomes[v].silhouette, outcomes[ViewId::Front].analysis.joints,
-                               cv::Point2d(*arms_side_step, 0.0), body, outcomes[v].analysis);
-      outcomes[v].analysis.quality.push_back("elbows_and_wrists_from_front_view");
-    } else {
-      vision::locateArmJoints(*outcomes[v].silhouette, body, options.joints, outcomes[v].analysis);
-    }
-    recordFailure(v);
+  };
+  placeArms();
+  // The joint view is palms forward too, its elbows bent in the image: with the offsets its
+  // elbows are placed on the bones, and the arms again from the lengths that gives (the
+  // offsets, measured near the elbows, move by a fraction of a pixel).
+  const auto measured = [](const std::optional<vision::ArmLengths>& a) {
+    return a && (a->upper_offset_px != 0.0 || a->fore_offset_px != 0.0);
+  };
+  if (ready(ViewId::Joint) && ready(ViewId::ArmsSide) && measured(body.left) &&
+      measured(body.right)) {
+    outcomes[ViewId::Joint].analysis = vision::analyseJointView(*outcomes[ViewId::Joint].silhouette,
+                                                                front_joints, options.joints, body);
+    addQuality(ViewId::Joint, "elbows_on_the_bones");
+    recordFailure(ViewId::Joint);
+    placeArms();
   }
   analyse(ViewId::Side,
           [&](const vision::Silhouette& s) { return vision::analyseSideView(s, options.joints); });

@@ -326,6 +326,52 @@ double silhouetteHeight(const Silhouette& s) {
   return static_cast<double>(s.bbox.height);
 }
 
+// The width of the silhouette across the line through p with unit direction d (px).
+double widthAcross(const cv::Mat& mask, cv::Point2d p, cv::Point2d d, double limit) {
+  const cv::Point2d n(-d.y, d.x);
+  double width = 0.0;
+  for (const double sign : {1.0, -1.0}) {
+    double k = 0.0;
+    while (k < limit) {
+      const cv::Point2d q = p + (sign * (k + 0.25)) * n;
+      if (!inside(mask, static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))))
+        break;
+      k += 0.25;
+    }
+    width += k;
+  }
+  return width;
+}
+
+// The forearm's end near the wrist corner `w`: the skeleton turns into the hand where the hand
+// has flared, a little beyond the wrist. From w's place on the forearm's axis, back towards
+// the elbow `c` by up to `reach` px, to where the limb is no wider than the forearm's middle
+// (0.3–0.7 of the way, its median width, + 10 %). nullopt when w is not beyond the middle.
+std::optional<cv::Point2d> forearmEnd(const cv::Mat& mask,
+                                      const std::pair<geom::Vec2, geom::Vec2>& axis, cv::Point2d c,
+                                      cv::Point2d w, double reach) {
+  const cv::Point2d p0(axis.first.x(), axis.first.y());
+  cv::Point2d d(axis.second.x() - axis.first.x(), axis.second.y() - axis.first.y());
+  d /= std::max(norm(d), 1e-9);
+  if ((w - c).dot(d) < 0)
+    d = -d;
+  const double tc = (c - p0).dot(d);
+  const double tw = (w - p0).dot(d);
+  const double length = tw - tc;
+  if (length <= 2.0 * reach)
+    return std::nullopt;
+  std::vector<double> widths;
+  for (double t = tc + 0.3 * length; t <= tc + 0.7 * length; t += 1.0)
+    widths.push_back(widthAcross(mask, p0 + t * d, d, length));
+  std::nth_element(widths.begin(), widths.begin() + static_cast<long>(widths.size() / 2),
+                   widths.end());
+  const double forearm = widths[widths.size() / 2];
+  double t = tw;
+  while (t > tw - reach && widthAcross(mask, p0 + t * d, d, length) > 1.1 * forearm)
+    t -= 0.5;
+  return p0 + t * d;
+}
+
 }  // namespace
 
 void JointOptions::check() const {
@@ -642,6 +688,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   // the hand must not hide the wrist.
   skeleton_corners.suppression_px = o.skeleton_suppression * skeleton_corners.t_arm;
   for (const Side& side : {kLeft, kRight}) {
+    const ArmLengths offsets = (side.dir > 0 ? body.left : body.right).value_or(ArmLengths{});
     const cv::Point2d s = out.joints[key(side, "shoulder")];
     const cv::Point shoulder(static_cast<int>(std::lround(s.x)),
                              static_cast<int>(std::lround(s.y)));
@@ -737,7 +784,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     }
     const cv::Point2d e1 = elbow->point;
     cv::Point2d c = e1;
-    const cv::Point2d w = wrist->vertex;
+    cv::Point2d w = wrist->vertex;
     if (o.elbow_refinement == ElbowRefinement::kThesisMidpoint) {
       // §5.5: extend S→E' to the boundary at B; C is the middle of E'B.
       const cv::Point2d dir = (e1 - s) / std::max(norm(e1 - s), 1e-9);
@@ -764,18 +811,34 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       const auto fore = fitAxis(chain, walkAlong(chain, wrist->index, 1, margin),
                                 walkAlong(chain, elbow->index, -1, margin));
       if (upper && fore) {
-        if (const auto x =
-                geom::intersectLines(upper->first, upper->second, fore->first, fore->second)) {
+        // Palms forward the bones run on the extensor side of the centre lines, by the
+        // offsets the arms-side view measured (none yet: along them).
+        auto bone = [&](const std::pair<geom::Vec2, geom::Vec2>& axis, cv::Point2d outwards,
+                        double offset) {
+          geom::Vec2 d = (axis.second - axis.first).normalized();
+          if (d.x() * outwards.x + d.y() * outwards.y < 0)
+            d = -d;
+          const geom::Vec2 flexor = side.dir * geom::Vec2(d.y(), -d.x());
+          const geom::Vec2 p = axis.first - offset * flexor;
+          return std::pair<geom::Vec2, geom::Vec2>(p, p + d);
+        };
+        const auto ub = bone(*upper, e1 - s, offsets.upper_offset_px);
+        const auto fb = bone(*fore, w - e1, offsets.fore_offset_px);
+        if (const auto x = geom::intersectLines(ub.first, ub.second, fb.first, fb.second)) {
           c = {x->point.x(), x->point.y()};
         }
       }
       if (norm(c - e1) > skeleton_corners.t_arm)
         c = e1;  // nearly straight: keep the corner
+      if (fore && norm(w - c) > 0.0) {
+        if (const auto end = forearmEnd(mask, *fore, c, w, skeleton_corners.t_arm))
+          w = *end;
+      }
     }
     out.joints[key(side, "elbow_skeleton")] = e1;
     out.joints[key(side, "elbow")] = c;
     out.joints[key(side, "wrist")] = w;
-    ArmLengths lengths;
+    ArmLengths lengths = offsets;
     lengths.upper_px = norm(c - s);
     lengths.lower_px = norm(w - c);
     const auto tip = findFingertip(mask, c, w, 2.0 * lengths.lower_px);

@@ -102,7 +102,9 @@ void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
 void placeArmJointsAt(const Silhouette& silhouette, const Joints2D& joints, cv::Point2d shift,
                       BodyParameters& body, ViewAnalysis& analysis);
 // Joint view: shoulders, elbows, wrists and fingertips; fills `body` with the arm lengths.
-// `front_shoulders` (may be null) stands in when the joint view shows no armpit.
+// `front_shoulders` (may be null) stands in when the joint view shows no armpit. Where `body`
+// already holds an arm's centre-line offsets (placeArmJointsAt's), its elbow is placed on the
+// bones under the skeleton's axes, and the offsets are kept.
 ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* front_shoulders,
                               const JointOptions& options, BodyParameters& body);
 // Side view: head top and the neck (narrowest slice below the head).

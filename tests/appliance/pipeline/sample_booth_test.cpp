@@ -133,8 +133,8 @@ TEST_F(SampleBoothTest, JointsLieNearTheProjectedGroundTruth) {
   std::printf("joints: median %.1f px, max %.1f px over %zu joints\n", median, errors.back(),
               errors.size());
   // Targets (issue): every joint within 6 px, median ≤ 3 px. Measured: see the README.
-  EXPECT_LE(median, 4.5);
-  EXPECT_LE(errors.back(), 10.0);
+  EXPECT_LE(median, 3.0);
+  EXPECT_LE(errors.back(), 6.0);
 }
 
 TEST_F(SampleBoothTest, ArmLengthsFromTheJointViewMatchTheGroundTruth) {
@@ -240,13 +240,12 @@ TEST(SampleMaskTest, TheJointViewOfAWiderSquatterOrNarrowerPersonFindsTheSameJoi
   }
 }
 
-// The arms-side view's shoulders are the front view's, moved as far sideways as the legs: here
-// the subject of the arms-side shot stands 12 px to the image right (composited over the
-// plate by its exact mask), and its shoulders must follow by that much.
 // The arms-side shot is the front camera's, of the same person in the same place, with the arms
 // turned about their own axes: its shoulders, elbows and wrists are the front view's, moved
 // with the legs. Its silhouette measures how far the arms' centre lines run above the bones
-// (the sample's mesh: 10 mm for the forearm, 20 mm for the upper arm, palms forward).
+// (the sample's mesh: 10 mm for the forearm, 20 mm for the upper arm, palms forward). Here
+// the subject of the arms-side shot stands 12 px to the image right (composited over the
+// plate by its exact mask), and its joints must follow by that much.
 TEST(SampleStepTest, TheArmsSideJointsAreTheFrontOnesMovedWithTheLegs) {
   std::vector<scan::StepError> errors;
   CaptureImages images = loadCapture(kSample, errors);

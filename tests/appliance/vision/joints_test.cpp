@@ -167,5 +167,52 @@ TEST(JointsTest, TheArmsSideViewMeasuresHowFarTheArmsRunAboveTheirBones) {
   }
 }
 
+// In the joint view the arms are palms forward and bent in the image: on people whose bones
+// run along the arm's back, the skeleton's axes cross on the bend's inner side. Given the
+// arms-side view's offsets, the elbows are on the bones, and the lengths follow.
+TEST(JointsTest, TheJointViewPlacesTheElbowsOnTheBonesGivenTheOffsets) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  for (const unsigned seed : {4u, 8u}) {
+    synth::BodyShape shape = synth::randomShape(seed);
+    shape.elbow_depth = 0.02 * shape.stature / 1.72;
+    const synth::Rendered tpose = synth::render(shape, synth::Pose::TPose, camera, plate, 2);
+    const SilhouetteResult front = extractSilhouette(tpose.mask, SilhouetteOptions{});
+    ASSERT_TRUE(front.silhouette) << front.failure->reason;
+    const ViewAnalysis shoulders = analyseTPose(*front.silhouette, JointOptions{});
+    ASSERT_FALSE(shoulders.failure) << shoulders.failure->reason;
+    const synth::Rendered r = synth::render(shape, synth::Pose::JointView, camera, plate, 3);
+    const SilhouetteResult s = extractSilhouette(r.mask, SilhouetteOptions{});
+    ASSERT_TRUE(s.silhouette) << s.failure->reason;
+    BodyParameters centred;
+    const ViewAnalysis c =
+        analyseJointView(*s.silhouette, &shoulders.joints, JointOptions{}, centred);
+    ASSERT_FALSE(c.failure) << c.failure->reason;
+    const synth::ElbowOffsets offsets = synth::elbowOffsetsPx(shape, camera);
+    BodyParameters body;
+    body.left = body.right = ArmLengths{};
+    for (auto* arm : {&body.left, &body.right}) {
+      (*arm)->upper_offset_px = offsets.upper_px;
+      (*arm)->fore_offset_px = offsets.fore_px;
+    }
+    const ViewAnalysis a = analyseJointView(*s.silhouette, &shoulders.joints, JointOptions{}, body);
+    ASSERT_FALSE(a.failure) << a.failure->reason;
+    for (const char* joint : {"l_elbow", "r_elbow"}) {
+      const Eigen::Vector2d truth = r.joints.at(joint);
+      const auto off = [&](const ViewAnalysis& v) {
+        const cv::Point2d p = v.joints.at(joint);
+        return std::hypot(p.x - truth.x(), p.y - truth.y());
+      };
+      std::printf("seed %u %s: %.2f px on the bones, %.2f px taken as centred\n", seed, joint,
+                  off(a), off(c));
+      EXPECT_LT(off(a), 2.0) << "seed " << seed << " " << joint;
+      EXPECT_GT(off(c), off(a) + 2.0) << "seed " << seed << " " << joint;
+    }
+    const double truth_upper = (r.joints.at("l_elbow") - r.joints.at("l_shoulder")).norm();
+    EXPECT_NEAR(body.left->upper_px, truth_upper, 3.0) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(body.left->fore_offset_px, offsets.fore_px);  // kept
+  }
+}
+
 }  // namespace
 }  // namespace bodybooth::vision

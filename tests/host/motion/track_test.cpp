@@ -85,7 +85,7 @@ AngleErrors againstGroundTruth(const TrackResult& r) {
   return out;
 }
 
-// The targets, 5°, 5° and 8°: the sample's frames read 2.3°, 2.2°, 3.4° (2.6°, 3.3°, 3.6°
+// The targets, 5°, 5° and 8°: the sample's frames read 2.1°, 2.1°, 3.5° (2.6°, 3.3°, 3.6°
 // through the MJPEG file), with the elbow on the bones under the arm's centre lines (the
 // scan's offsets; 4.6°, 6.7°, 4.1° taken as centred). A reading 25° off is a joint the frame
 // does not show reported as tracked (the hand on a shadow, say): none may be.

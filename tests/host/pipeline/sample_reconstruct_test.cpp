@@ -94,9 +94,8 @@ TEST_F(SampleReconstructTest, MeasurementsAgainstTheGroundTruth) {
     if (std::string(ours) != "shoulder_breadth")
       worst = std::max(worst, std::abs(e));
   }
-  // Target: 10 mm (issue "Host reconstruction", item 11); the 2D joints of the appliance
-  // still limit this (see README "What is not yet").
-  EXPECT_LT(worst, 20.0);
+  // Target: 10 mm (issue "Host reconstruction", item 11).
+  EXPECT_LT(worst, 10.0);
 
   // Girths against the ground-truth profile at the heights we report.
   const auto& profile = gt["circumferences"]["profile_height_circumference_area"];
