@@ -346,10 +346,11 @@ double widthAcross(const cv::Mat& mask, cv::Point2d p, cv::Point2d d, double lim
 // The forearm's end near the wrist corner `w`: the skeleton turns into the hand where the hand
 // has flared, a little beyond the wrist. From w's place on the forearm's axis, back towards
 // the elbow `c` by up to `reach` px, to where the limb is no wider than the forearm's middle
-// (0.3–0.7 of the way, its median width, + 10 %). nullopt when w is not beyond the middle.
+// (0.3–0.7 of the way, its median width) by more than `flare` of it. nullopt when the forearm
+// is too short to measure.
 std::optional<cv::Point2d> forearmEnd(const cv::Mat& mask,
                                       const std::pair<geom::Vec2, geom::Vec2>& axis, cv::Point2d c,
-                                      cv::Point2d w, double reach) {
+                                      cv::Point2d w, double reach, double flare) {
   const cv::Point2d p0(axis.first.x(), axis.first.y());
   cv::Point2d d(axis.second.x() - axis.first.x(), axis.second.y() - axis.first.y());
   d /= std::max(norm(d), 1e-9);
@@ -367,7 +368,7 @@ std::optional<cv::Point2d> forearmEnd(const cv::Mat& mask,
                    widths.end());
   const double forearm = widths[widths.size() / 2];
   double t = tw;
-  while (t > tw - reach && widthAcross(mask, p0 + t * d, d, length) > 1.1 * forearm)
+  while (t > tw - reach && widthAcross(mask, p0 + t * d, d, length) > (1.0 + flare) * forearm)
     t -= 0.5;
   return p0 + t * d;
 }
@@ -392,6 +393,8 @@ void JointOptions::check() const {
   positive(min_skeleton_px, "min_skeleton_px");
   positive(skeleton_gap, "skeleton_gap");
   positive(skeleton_suppression, "skeleton_suppression");
+  if (!(wrist_flare > 0.0 && wrist_flare < 1.0))
+    throw std::invalid_argument("joint options: wrist_flare must be in (0, 1)");
   if (!(contour_smoothing_px >= 0.0 && contour_smoothing_px <= 5.0)) {
     throw std::invalid_argument(
         "joint options: contour_smoothing_px must be in [0, 5] (a corner's arm is ~20 px)");
@@ -831,7 +834,7 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
       if (norm(c - e1) > skeleton_corners.t_arm)
         c = e1;  // nearly straight: keep the corner
       if (fore && norm(w - c) > 0.0) {
-        if (const auto end = forearmEnd(mask, *fore, c, w, skeleton_corners.t_arm))
+        if (const auto end = forearmEnd(mask, *fore, c, w, skeleton_corners.t_arm, o.wrist_flare))
           w = *end;
       }
     }

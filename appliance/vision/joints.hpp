@@ -48,7 +48,10 @@ struct JointOptions {
   // the length-based estimate. Off by default: on the synthetic booth it moved wrists by up
   // to 6 px towards hands seen edge-on (palms down), and the lengths alone were within 2 px.
   bool wrist_narrowest_slice = false;
-  double wrist_window = 0.08;      // narrowest-slice search around the wrist (fraction of L_low)
+  double wrist_window = 0.08;  // narrowest-slice search around the wrist (fraction of L_low)
+  // Joint view: the wrist is where the limb is no wider than the forearm's middle by more than
+  // this (fraction of that width); beyond, the palm has flared.
+  double wrist_flare = 0.1;
   double max_arm_tilt_deg = 25.0;  // T-pose check: upper arm within this of horizontal
   double min_skeleton_px = 2.0;    // skeleton pixels lie at least this deep inside (px)
   // The legs' band, the body's sideways reference for tracking: from this height above the

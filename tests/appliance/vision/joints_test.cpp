@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "appliance/vision/silhouette.hpp"
@@ -212,6 +213,28 @@ TEST(JointsTest, TheJointViewPlacesTheElbowsOnTheBonesGivenTheOffsets) {
     EXPECT_NEAR(body.left->upper_px, truth_upper, 3.0) << "seed " << seed;
     EXPECT_DOUBLE_EQ(body.left->fore_offset_px, offsets.fore_px);  // kept
   }
+}
+
+// Options out of range are refused, naming the field.
+TEST(JointsTest, OptionsOutOfRangeNameTheField) {
+  JointOptions{}.check();
+  auto refused = [](JointOptions o, const char* field) {
+    try {
+      o.check();
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  JointOptions o;
+  o.contour_t_arm = 0.0;
+  refused(o, "contour_t_arm");
+  o = {};
+  o.wrist_flare = 1.5;
+  refused(o, "wrist_flare");
+  o = {};
+  o.legs_band_to = 0.1;
+  refused(o, "legs_band_from and legs_band_to");
 }
 
 }  // namespace
