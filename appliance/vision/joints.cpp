@@ -326,21 +326,59 @@ double silhouetteHeight(const Silhouette& s) {
   return static_cast<double>(s.bbox.height);
 }
 
-// The width of the silhouette across the line through p with unit direction d (px).
+// How far the silhouette reaches from p along the unit direction n: the last of the points
+// p + k n, k = 0.25, 0.5, … that is inside with every one before it (0 when none is); nullopt
+// when they are all inside up to `limit` px.
+std::optional<double> reachAlong(const cv::Mat& mask, cv::Point2d p, cv::Point2d n, double limit) {
+  for (double k = 0.0; k < limit; k += 0.25) {
+    const cv::Point2d q = p + (k + 0.25) * n;
+    if (!inside(mask, static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))))
+      return k;
+  }
+  return std::nullopt;
+}
+
+// The width of the silhouette across the line through p with unit direction d (px), each
+// side counted up to `limit`.
 double widthAcross(const cv::Mat& mask, cv::Point2d p, cv::Point2d d, double limit) {
   const cv::Point2d n(-d.y, d.x);
-  double width = 0.0;
-  for (const double sign : {1.0, -1.0}) {
-    double k = 0.0;
-    while (k < limit) {
-      const cv::Point2d q = p + (sign * (k + 0.25)) * n;
-      if (!inside(mask, static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))))
-        break;
-      k += 0.25;
-    }
-    width += k;
+  return reachAlong(mask, p, n, limit).value_or(limit) +
+         reachAlong(mask, p, -n, limit).value_or(limit);
+}
+
+// How far the silhouette's centre line runs on the flexor side of the bone a→b (side `dir`):
+// palms forward, the flexor side is up. The centre line's offset is measured across the
+// bone between fractions t0 and t1 of its length, and a straight line through those offsets
+// gives it at fraction `at`. nullopt with fewer than 5 whole crossings.
+std::optional<double> centreLineOffset(const cv::Mat& mask, cv::Point2d a, cv::Point2d b, int dir,
+                                       double t0, double t1, double at) {
+  const double length = norm(b - a);
+  if (length < 1.0)
+    return std::nullopt;
+  const cv::Point2d u = (b - a) / length;
+  const cv::Point2d flexor = dir > 0 ? cv::Point2d(u.y, -u.x) : cv::Point2d(-u.y, u.x);
+  std::vector<cv::Point2d> samples;  // (t, offset)
+  for (double t = t0 * length; t <= t1 * length; t += 1.0) {
+    const cv::Point2d p = a + t * u;
+    if (!inside(mask, static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))))
+      continue;
+    const auto up = reachAlong(mask, p, flexor, length);
+    const auto down = reachAlong(mask, p, -flexor, length);
+    if (up && down)
+      samples.emplace_back(t, 0.5 * (*up - *down));
   }
-  return width;
+  if (samples.size() < 5)
+    return std::nullopt;
+  double st = 0, so = 0, stt = 0, sto = 0;
+  for (const cv::Point2d& q : samples) {
+    st += q.x;
+    so += q.y;
+    stt += q.x * q.x;
+    sto += q.x * q.y;
+  }
+  const double n = static_cast<double>(samples.size());
+  const double slope = (n * sto - st * so) / std::max(n * stt - st * st, 1e-9);
+  return (so - slope * st) / n + slope * at * length;
 }
 
 // The forearm's end near the wrist corner `w`: the skeleton turns into the hand where the hand
@@ -570,51 +608,6 @@ void locateArmJoints(const Silhouette& silhouette, const BodyParameters& body,
     out.joints[key(side, "fingertip")] = *tip;
   }
 }
-
-namespace {
-
-// How far the silhouette's centre line runs on the flexor side of the bone a→b (side `dir`):
-// palms forward, the flexor side is up. The centre line's offset is measured across the
-// bone between fractions t0 and t1 of its length, and a straight line through those offsets
-// gives it at fraction `at`. nullopt with fewer than 5 whole crossings.
-std::optional<double> centreLineOffset(const cv::Mat& mask, cv::Point2d a, cv::Point2d b, int dir,
-                                       double t0, double t1, double at) {
-  const double length = norm(b - a);
-  if (length < 1.0)
-    return std::nullopt;
-  const cv::Point2d u = (b - a) / length;
-  const cv::Point2d flexor = dir > 0 ? cv::Point2d(u.y, -u.x) : cv::Point2d(-u.y, u.x);
-  auto depth = [&](cv::Point2d p, cv::Point2d n) -> std::optional<double> {
-    for (double d = 0.0; d <= length; d += 0.25) {
-      const cv::Point2d q = p + d * n;
-      if (!inside(mask, static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y))))
-        return d;
-    }
-    return std::nullopt;
-  };
-  std::vector<cv::Point2d> samples;  // (t, offset)
-  for (double t = t0 * length; t <= t1 * length; t += 1.0) {
-    const cv::Point2d p = a + t * u;
-    const auto up = depth(p, flexor);
-    const auto down = depth(p, -flexor);
-    if (up && down && *up > 0.0 && *down > 0.0)
-      samples.emplace_back(t, 0.5 * (*up - *down));
-  }
-  if (samples.size() < 5)
-    return std::nullopt;
-  double st = 0, so = 0, stt = 0, sto = 0;
-  for (const cv::Point2d& q : samples) {
-    st += q.x;
-    so += q.y;
-    stt += q.x * q.x;
-    sto += q.x * q.y;
-  }
-  const double n = static_cast<double>(samples.size());
-  const double slope = (n * sto - st * so) / std::max(n * stt - st * st, 1e-9);
-  return (so - slope * st) / n + slope * at * length;
-}
-
-}  // namespace
 
 void placeArmJointsAt(const Silhouette& silhouette, const Joints2D& joints, cv::Point2d shift,
                       BodyParameters& body, ViewAnalysis& out) {

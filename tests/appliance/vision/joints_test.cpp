@@ -8,6 +8,7 @@
 #include <string>
 
 #include "appliance/vision/silhouette.hpp"
+#include "tests/support/options_check.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::vision {
@@ -218,23 +219,15 @@ TEST(JointsTest, TheJointViewPlacesTheElbowsOnTheBonesGivenTheOffsets) {
 // Options out of range are refused, naming the field.
 TEST(JointsTest, OptionsOutOfRangeNameTheField) {
   JointOptions{}.check();
-  auto refused = [](JointOptions o, const char* field) {
-    try {
-      o.check();
-      ADD_FAILURE() << field << " was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
-  };
   JointOptions o;
   o.contour_t_arm = 0.0;
-  refused(o, "contour_t_arm");
+  testing_support::expectRefusedNaming(o, "contour_t_arm");
   o = {};
   o.wrist_flare = 1.5;
-  refused(o, "wrist_flare");
+  testing_support::expectRefusedNaming(o, "wrist_flare");
   o = {};
   o.legs_band_to = 0.1;
-  refused(o, "legs_band_from and legs_band_to");
+  testing_support::expectRefusedNaming(o, "legs_band_from and legs_band_to");
 }
 
 }  // namespace

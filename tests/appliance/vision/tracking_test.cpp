@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "appliance/vision/joints.hpp"
+#include "tests/support/options_check.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::vision {
@@ -248,42 +249,34 @@ TEST(TrackArmOverHeadTest, AForearmOverTheHeadIsRightOrLost) {
 
 // Options out of range are refused, naming the field.
 TEST(TrackOptionsTest, OutOfRangeNamesTheField) {
-  auto refused = [](TrackOptions o, const char* field) {
-    try {
-      o.check();
-      ADD_FAILURE() << field << " was accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-    }
-  };
   TrackOptions o;
   EXPECT_NO_THROW(o.check());
   o.forearm_axis_from = 0.9;
-  refused(o, "forearm_axis_from");
+  testing_support::expectRefusedNaming(o, "forearm_axis_from");
   o = {};
   o.forearm_axis_to = 1.5;
-  refused(o, "forearm_axis_to");
+  testing_support::expectRefusedNaming(o, "forearm_axis_to");
   o = {};
   o.min_upper_fraction = 0;
-  refused(o, "min_upper_fraction");
+  testing_support::expectRefusedNaming(o, "min_upper_fraction");
   o = {};
   o.max_elbow_cross_cos = 2;
-  refused(o, "max_elbow_cross_cos");
+  testing_support::expectRefusedNaming(o, "max_elbow_cross_cos");
   o = {};
   o.max_unrefined_turn_deg = -1;
-  refused(o, "max_unrefined_turn_deg");
+  testing_support::expectRefusedNaming(o, "max_unrefined_turn_deg");
   o = {};
   o.forearm_end_margin = 0.6;
-  refused(o, "forearm_end_margin");
+  testing_support::expectRefusedNaming(o, "forearm_end_margin");
   o = {};
   o.max_reach_fraction = 0.5;
-  refused(o, "max_reach_fraction");
+  testing_support::expectRefusedNaming(o, "max_reach_fraction");
   o = {};
   o.shoulder_margin_px = -1;
-  refused(o, "shoulder_margin_px");
+  testing_support::expectRefusedNaming(o, "shoulder_margin_px");
   o = {};
   o.max_legs_width_change = 0;
-  refused(o, "max_legs_width_change");
+  testing_support::expectRefusedNaming(o, "max_legs_width_change");
 }
 
 // A person scanned at the booth's spot, then filmed 3 cm to their left of it: the tracker
