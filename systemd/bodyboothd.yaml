@@ -57,6 +57,9 @@ segmentation:
   coverage: 0.5             # boundary pixels: subject when the linear-mix coverage reaches this
   contact_shadow_height: 0.08  # at the feet (this fraction of the body's height; 0 = off), a
   contact_shadow_margin: 8.0   # boundary pixel a darkened floor explains by this much (DN) is floor
+  refine_passes: 1          # boundary refinement passes after the finger gaps are opened
+  gap_coverage: 0.3         # a pixel this little of its most distinct neighbour (0 = off) is a gap…
+  gap_contrast: 40.0        # …between fingers when that neighbour differs from the plate by this (DN)
 silhouette:
   open_px: 3                # opening, then closing, square elements (odd; 1 = off)
   close_px: 3

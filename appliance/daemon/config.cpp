@@ -104,6 +104,9 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("coverage", seg.coverage);
     s.get("contact_shadow_height", seg.contact_shadow_height);
     s.get("contact_shadow_margin", seg.contact_shadow_margin);
+    s.get("refine_passes", seg.refine_passes);
+    s.get("gap_coverage", seg.gap_coverage);
+    s.get("gap_contrast", seg.gap_contrast);
   });
   vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
   root.section("silhouette", [&](config::Section& s) {

@@ -1,7 +1,9 @@
 #include "appliance/vision/joints.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -221,27 +223,45 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
   out.joints["skullbase"] = {neck_x, static_cast<double>(narrowest->y)};
   out.joints["l_neck_side"] = {static_cast<double>(narrowest->right), 1.0 * narrowest->y};
   out.joints["r_neck_side"] = {static_cast<double>(narrowest->left), 1.0 * narrowest->y};
-  // Head top: topmost subject row within a neck width either side of the neck column.
+  // Head top: the topmost subject row within a neck width either side of the neck column
+  // that two neighbouring columns reach (a column's top, the median of it and its two
+  // neighbours' tops): a lone boundary pixel above the hair is not the head's top. Its
+  // column is the mean of that row's and the next row's subject pixels: the top row alone
+  // is a few pixels of the hair's edge, its two rows are the crown.
   const int half = narrowest->width();
   const int x0 = std::max(0, static_cast<int>(neck_x) - half);
   const int x1 = std::min(mask.cols - 1, static_cast<int>(neck_x) + half);
-  for (int y = 0; y < narrowest->y; ++y) {
+  std::vector<int> tops;
+  for (int xx = x0; xx <= x1; ++xx) {
+    int y = 0;
+    while (y < narrowest->y && !mask.at<uint8_t>(y, xx))
+      ++y;
+    tops.push_back(y);
+  }
+  std::vector<int> reached(tops.size(), narrowest->y);
+  for (size_t i = 1; i + 1 < tops.size(); ++i) {
+    std::array<int, 3> t{tops[i - 1], tops[i], tops[i + 1]};
+    std::sort(t.begin(), t.end());
+    reached[i] = t[1];
+  }
+  const int head_row = *std::min_element(reached.begin(), reached.end());
+  if (head_row >= narrowest->y) {
+    out.failure = StepFailure{"head top", "no head above the neck"};
+    return false;
+  }
+  double sum = 0;
+  int n = 0;
+  for (int y = head_row; y <= std::min(head_row + 1, mask.rows - 1); ++y) {
     const uint8_t* row = mask.ptr<uint8_t>(y);
-    double sum = 0;
-    int n = 0;
     for (int xx = x0; xx <= x1; ++xx) {
       if (row[xx]) {
         sum += xx;
         ++n;
       }
     }
-    if (n > 0) {
-      out.joints["head_top"] = {sum / n, static_cast<double>(y)};
-      return true;
-    }
   }
-  out.failure = StepFailure{"head top", "no head above the neck"};
-  return false;
+  out.joints["head_top"] = {sum / n, static_cast<double>(head_row)};
+  return true;
 }
 
 // The arm's centre line from the shoulder outwards (T-pose): the middle of each column's
@@ -502,32 +522,44 @@ std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow,
                                 cv::Point(static_cast<int>(wrist.x + reach_px) + 1,
                                           static_cast<int>(wrist.y + reach_px) + 1)) &
                        cv::Rect(0, 0, mask.cols, mask.rows);
-  const cv::Point w(static_cast<int>(std::lround(wrist.x)), static_cast<int>(std::lround(wrist.y)));
+  auto hand = [&](const cv::Point& p) {  // silhouette, beyond the cutting line, within reach
+    return box.contains(p) && mask.at<uint8_t>(p) && (cv::Point2d(p) - wrist).dot(d) > 0.0;
+  };
+  // Where the forearm's axis leaves the wrist: the first silhouette pixel beyond the line.
+  std::optional<cv::Point> seed;
+  for (double k = 0.5; k <= reach_px && !seed; k += 0.5) {
+    const cv::Point2d q = wrist + k * d;
+    const cv::Point p(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+    if (hand(p))
+      seed = p;
+  }
+  if (!seed)
+    return std::nullopt;
+  // The hand: the 8-connected piece around the seed; the tip its pixel farthest from the wrist.
+  std::vector<uint8_t> seen(box.area(), 0);
+  auto visit = [&](const cv::Point& p) {
+    uint8_t& v = seen[static_cast<size_t>(p.y - box.y) * static_cast<size_t>(box.width) +
+                      static_cast<size_t>(p.x - box.x)];
+    const bool fresh = v == 0;
+    v = 1;
+    return fresh;
+  };
+  std::vector<cv::Point> stack{*seed};
+  visit(*seed);
   double best = -1.0;
   std::optional<cv::Point2d> tip;
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    const uint8_t* row = mask.ptr<uint8_t>(y);
-    for (int x = box.x; x < box.x + box.width; ++x) {
-      if (!row[x])
-        continue;
-      const cv::Point2d p(x, y);
-      if ((p - wrist).dot(d) <= 0.0)
-        continue;  // on the elbow's side of the cutting line
-      const double dist = norm(p - wrist);
-      if (dist <= best)
-        continue;
-      // Verification: the line to the wrist must not pass through the background.
-      bool visible = true;
-      cv::LineIterator it(mask, cv::Point(x, y), w, 8);
-      for (int i = 0; i < it.count; ++i, ++it) {
-        if (!**it) {
-          visible = false;
-          break;
-        }
-      }
-      if (visible) {
-        best = dist;
-        tip = p;
+  while (!stack.empty()) {
+    const cv::Point p = stack.back();
+    stack.pop_back();
+    if (const double dist = norm(cv::Point2d(p) - wrist); dist > best) {
+      best = dist;
+      tip = cv::Point2d(p);
+    }
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const cv::Point q(p.x + dx, p.y + dy);
+        if ((dx != 0 || dy != 0) && hand(q) && visit(q))
+          stack.push_back(q);
       }
     }
   }

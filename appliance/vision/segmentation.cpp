@@ -133,6 +133,15 @@ void SegmentationOptions::check() const {
   if (refine_radius_px < 0 || refine_radius_px > 8) {
     fail("refine_radius_px must be from 0 to 8, got " + std::to_string(refine_radius_px));
   }
+  if (refine_passes < 0 || refine_passes > 8) {
+    fail("refine_passes must be from 0 to 8, got " + std::to_string(refine_passes));
+  }
+  if (!(gap_coverage >= 0.f && gap_coverage < 1.f)) {
+    fail("gap_coverage must be in [0, 1), got " + std::to_string(gap_coverage));
+  }
+  if (!(gap_contrast >= 1.f && gap_contrast < 442.f)) {
+    fail("gap_contrast must be in [1, 442), got " + std::to_string(gap_contrast));
+  }
 }
 
 BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
@@ -376,11 +385,11 @@ bool darkenedPlate(const cv::Vec3b& f, const cv::Vec3b& e, const Mix& mix, float
 // Rows from `shadow_row` on are tested for contact shadow.
 void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, float coverage,
                       int shadow_row, float shadow_margin, cv::Mat mask) {
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   cv::Mat inner;
   cv::Mat outer;
-  cv::erode(mask, inner, kernel, cv::Point(-1, -1), r);
-  cv::dilate(mask, outer, kernel, cv::Point(-1, -1), 1);
+  // r erosions by a 3 × 3 square are one by a (2r + 1) square, in one pass.
+  cv::erode(mask, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1)));
+  cv::dilate(mask, outer, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   const int h = mask.rows;
   const int w = mask.cols;
   // Offsets to look for the nearest interior pixel at, nearest first (raster order on ties).
@@ -393,61 +402,167 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
   std::stable_sort(offsets.begin(), offsets.end(),
                    [](const cv::Point& a, const cv::Point& b) { return a.dot(a) < b.dot(b); });
   const cv::Rect bounds(0, 0, w, h);
-  cv::Mat refined = mask.clone();
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* out_row = outer.ptr<uint8_t>(y);
-    const uint8_t* in_row = inner.ptr<uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
-      if (!out_row[x] || in_row[x])
-        continue;
-      // Nearest interior pixel: the subject colour S of the linear mix.
-      cv::Point s(-1, -1);
+  // The band: within a pixel outside the boundary and r inside it. Each of its pixels is
+  // decided from `inner`, so the mask can be written as we go.
+  cv::Mat band;
+  cv::subtract(outer, inner, band);
+  std::vector<cv::Point> pixels;
+  cv::findNonZero(band, pixels);
+  // The same offsets within `inner`'s rows, for pixels whose search stays inside it.
+  std::vector<std::ptrdiff_t> steps;
+  for (const cv::Point& d : offsets)
+    steps.push_back(d.y * static_cast<std::ptrdiff_t>(inner.step[0]) + d.x);
+  for (const cv::Point& p : pixels) {
+    // Nearest interior pixel: the subject colour S of the linear mix.
+    cv::Point s(-1, -1);
+    if (p.x >= search && p.y >= search && p.x + search < w && p.y + search < h) {
+      const uint8_t* centre = inner.ptr<uint8_t>(p.y) + p.x;
+      for (size_t k = 0; k < steps.size(); ++k) {
+        if (centre[steps[k]]) {
+          s = p + offsets[k];
+          break;
+        }
+      }
+    } else {
       for (const cv::Point& d : offsets) {
-        const cv::Point q(x + d.x, y + d.y);
+        const cv::Point q = p + d;
         if (bounds.contains(q) && inner.at<uint8_t>(q)) {
           s = q;
           break;
         }
       }
-      if (s.x < 0)
-        continue;
-      const cv::Vec3b e = plate.at<cv::Vec3b>(y, x);
-      const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(y, x);
-      const Mix mix = mixOf(f, frame_bgr.at<cv::Vec3b>(s), e);
-      if (mix.den < 1.f)
-        continue;  // subject colour ≈ background: no evidence either way
-      const bool subject = mix.num >= coverage * mix.den &&
-                           !(y >= shadow_row && darkenedPlate(f, e, mix, shadow_margin));
-      refined.at<uint8_t>(y, x) = subject ? 255 : 0;
     }
+    if (s.x < 0)
+      continue;
+    const cv::Vec3b e = plate.at<cv::Vec3b>(p);
+    const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(p);
+    const Mix mix = mixOf(f, frame_bgr.at<cv::Vec3b>(s), e);
+    if (mix.den < 1.f)
+      continue;  // subject colour ≈ background: no evidence either way
+    const bool subject = mix.num >= coverage * mix.den &&
+                         !(p.y >= shadow_row && darkenedPlate(f, e, mix, shadow_margin));
+    mask.at<uint8_t>(p) = subject ? 255 : 0;
   }
-  refined.copyTo(mask);
+}
+}  // namespace
+
+namespace {
+// Where the mask can be nonzero: `region` within the image, or all of it when empty.
+cv::Rect workArea(const cv::Mat& mask, const cv::Rect& region) {
+  const cv::Rect image(cv::Point(0, 0), mask.size());
+  return region.empty() ? image : region & image;
+}
+
+// The silhouette's box, looking only inside `area`.
+cv::Rect silhouetteBox(const cv::Mat& mask, const cv::Rect& area) {
+  const cv::Rect box = cv::boundingRect(mask(area));
+  return box.empty() ? box : box + area.tl();
 }
 }  // namespace
 
 void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                    const SegmentationOptions& options, cv::Mat& mask) {
+                    const SegmentationOptions& options, cv::Mat& mask, RefineRows rows,
+                    const cv::Rect& region) {
   const int r = options.refine_radius_px;
   if (r == 0) {
     return;
   }
   // Work in the subject's box, widened by the band and the search around it.
-  const cv::Rect box = cv::boundingRect(mask);
+  const cv::Rect area = workArea(mask, region);
+  const cv::Rect box = silhouetteBox(mask, area);
   if (box.empty()) {
     return;
   }
   const int pad = r + 3;
-  const cv::Rect work =
-      cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
-      cv::Rect(cv::Point(0, 0), mask.size());
+  cv::Rect work =
+      cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) & area;
   // The feet: the lowest contact_shadow_height of the subject (none when 0).
   const int feet = options.contact_shadow_height > 0.f
                        ? box.y + box.height -
                              static_cast<int>(std::lround(options.contact_shadow_height *
                                                           static_cast<float>(box.height)))
                        : mask.rows;
+  if (rows == RefineRows::kAboveFeet) {
+    // A view into the mask: the band's erosion still sees the rows below it.
+    work.height = std::min(work.height, feet - work.y);
+    if (work.height <= 0)
+      return;
+  }
   refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, feet - work.y,
                    options.contact_shadow_margin, mask(work));
+}
+
+void openGaps(const BackgroundModel& model, const cv::Mat& frame_bgr,
+              const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region) {
+  if (options.gap_coverage <= 0.f)
+    return;
+  const cv::Rect box = silhouetteBox(mask, workArea(mask, region));
+  if (box.width < 3 || box.height < 3)
+    return;
+  const cv::Mat frame = frame_bgr(box);
+  const cv::Mat plate = model.raw()(box);
+  cv::Mat m = mask(box);
+  const cv::Mat before = m.clone();
+  const int w = box.width;
+  const int h = box.height;
+  auto distinct = [&](int x, int y) {  // squared distance from the plate
+    const uint8_t* f = frame.ptr<uint8_t>(y) + 3 * x;
+    const uint8_t* e = plate.ptr<uint8_t>(y) + 3 * x;
+    int d = 0;
+    for (int c = 0; c < 3; ++c)
+      d += (f[c] - e[c]) * (f[c] - e[c]);
+    return d;
+  };
+  const int contrast2 = static_cast<int>(std::ceil(options.gap_contrast * options.gap_contrast));
+  // A pixel that is mostly plate lies less than half as far from it as the silhouette's
+  // neighbour most unlike it, whose colour is then the subject colour of the mix.
+  auto gap = [&](int x, int y) {
+    if (x < 1 || y < 1 || x + 1 >= w || y + 1 >= h)
+      return false;
+    int most = -1;
+    cv::Point s;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx == 0 && dy == 0) || !before.at<uint8_t>(y + dy, x + dx))
+          continue;
+        if (const int d = distinct(x + dx, y + dy); d > most) {
+          most = d;
+          s = {x + dx, y + dy};
+        }
+      }
+    }
+    if (most < contrast2 || 4 * distinct(x, y) >= most)
+      return false;
+    const Mix mix =
+        mixOf(frame.at<cv::Vec3b>(y, x), frame.at<cv::Vec3b>(s), plate.at<cv::Vec3b>(y, x));
+    return mix.num < options.gap_coverage * mix.den;
+  };
+  // From the outside in: the silhouette's pixels next to the background first, then the
+  // pixels behind each one taken out, so that a gap opens only where it reaches the outside.
+  cv::Mat core;  // the pixels whose four neighbours are all silhouette
+  cv::erode(before, core, cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)),
+            cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<cv::Point> frontier;
+  cv::findNonZero(before - core, frontier);
+  std::vector<uint8_t> tested(static_cast<size_t>(w) * static_cast<size_t>(h), 0);
+  while (!frontier.empty()) {
+    const cv::Point p = frontier.back();
+    frontier.pop_back();
+    uint8_t& done =
+        tested[static_cast<size_t>(p.y) * static_cast<size_t>(w) + static_cast<size_t>(p.x)];
+    if (done)
+      continue;
+    done = 1;
+    if (!gap(p.x, p.y))
+      continue;
+    m.at<uint8_t>(p) = 0;
+    for (const cv::Point d :
+         {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)}) {
+      const cv::Point q = p + d;
+      if (q.x >= 0 && q.y >= 0 && q.x < w && q.y < h && m.at<uint8_t>(q))
+        frontier.push_back(q);
+    }
+  }
 }
 
 }  // namespace bodybooth::vision

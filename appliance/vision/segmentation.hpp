@@ -32,6 +32,18 @@ struct SegmentationOptions {
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
   float coverage = 0.5f;     // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
   int refine_radius_px = 2;  // boundary band half-width for the coverage refinement (px)
+  // After the gaps are opened (openGaps), the refinement runs this many more passes above the
+  // feet: the gaps' new boundary is decided in turn, and each pass moves the boundary at most
+  // 1 px outwards. A second pass also takes the shaded side of grey trousers back from the
+  // grey floor, but as much again of the floor beside their lit side.
+  int refine_passes = 1;
+  // openGaps: a silhouette pixel is background when it is less than half as far from the
+  // plate as its most distinct 8-neighbour, less than gap_coverage of it by the linear mix,
+  // and that neighbour differs from the plate by at least gap_contrast (DN). 0.3, not
+  // coverage: the most distinct of eight neighbours is brighter than the subject colour a
+  // boundary pixel mixes, so its coverage reads low.
+  float gap_coverage = 0.3f;   // 0–1; 0 = off
+  float gap_contrast = 40.0f;  // DN
   // Where the feet meet the floor, the floor's shadow is darker than alpha_low allows. In the
   // lowest contact_shadow_height of the subject's height, the refinement calls a boundary
   // pixel floor when a darkened plate explains it better than the linear mix does, by more
@@ -103,10 +115,25 @@ const char* plateKernelName();
 
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
 // `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the
-// colour of the nearest interior pixel. Works only in a band around the boundary. At the
-// feet, a pixel that is the plate darkened (F ≈ αE, α < 1) rather than a mix is floor
-// shadow (contact_shadow_height).
+// colour of the nearest interior pixel. Works only in a band around the boundary: one pass
+// moves it at most 1 px outwards. At the feet, a pixel that is the plate darkened (F ≈ αE,
+// α < 1) rather than a mix is floor shadow (contact_shadow_height). A further pass there
+// would take the shadow beside a heel for a dark shoe one pixel further each time, so with
+// kAboveFeet the rows of the feet are left as they are.
+// `region`, when not empty, is where the mask can be nonzero (findSubjectRegion's): the
+// work stays inside it.
+enum class RefineRows { kAll, kAboveFeet };
 void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                    const SegmentationOptions& options, cv::Mat& mask);
+                    const SegmentationOptions& options, cv::Mat& mask,
+                    RefineRows rows = RefineRows::kAll, const cv::Rect& region = {});
+
+// Takes out of a cleaned mask the pixels that are mostly background between two parts of the
+// subject: the gaps between spread fingers, one or two pixels wide, that the prefilter and
+// the closing bridged (SegmentationOptions::gap_coverage, gap_contrast). It works from the
+// boundary inwards, testing a pixel once its neighbour towards the background is out, so a
+// gap opens only where it reaches the background: the outside, or a pinhole that the
+// refinement left (the caller fills holes afterwards).
+void openGaps(const BackgroundModel& model, const cv::Mat& frame_bgr,
+              const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region = {});
 
 }  // namespace bodybooth::vision

@@ -316,6 +316,20 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
   return result;
 }
 
+void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                      const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region) {
+  // The refinement decides each boundary pixel alone: a pixel can come off as a speck, or a
+  // pixel inside the band stay a pinhole. The silhouette is one region without holes again
+  // after each step. The gaps are opened on a settled outline, and their new boundary is
+  // refined in turn.
+  refineBoundary(model, frame_bgr, options, mask, RefineRows::kAll, region);
+  openGaps(model, frame_bgr, options, mask, region);
+  for (int pass = 0; pass < options.refine_passes; ++pass)
+    refineBoundary(model, frame_bgr, options, mask, RefineRows::kAboveFeet, region);
+  cv::Mat inside = region.empty() ? mask : mask(region & cv::Rect(cv::Point(0, 0), mask.size()));
+  keepLargestRegionFilled(inside);
+}
+
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options) {
@@ -326,10 +340,7 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
   const double changed = std::max(coarse_changed, static_cast<double>(cv::countNonZero(raw)) /
                                                       static_cast<double>(raw.total()));
   cv::Mat cleaned = cleanMask(raw, options, region);
-  refineBoundary(model, frame_bgr, segmentation, cleaned);
-  // The refinement decides each boundary pixel alone: a pixel can come off as a speck, or a
-  // pixel inside the band stay a pinhole. The silhouette is one region without holes again.
-  keepLargestRegionFilled(cleaned);
+  refineSilhouette(model, frame_bgr, segmentation, cleaned, region);
   SilhouetteResult result = extractSilhouette(cleaned, options, changed);
   if (result.too_small) {
     // Is the subject in pieces? Look at the whole frame, not only the largest piece's region.

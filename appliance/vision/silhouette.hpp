@@ -68,9 +68,17 @@ cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options);
 // The same looking only inside `region` (e.g. findSubjectRegion's); 0 outside it.
 cv::Mat cleanMask(const cv::Mat& raw, const SilhouetteOptions& options, const cv::Rect& region);
 
+// The boundary of a cleaned mask refined against the frame, as the pipeline does it: a
+// refinement pass, the gaps between fingers opened, then SegmentationOptions::refine_passes
+// more passes above the feet; then the mask is one region without holes again. `region`, when
+// not empty, is where the mask can be nonzero (findSubjectRegion's).
+void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                      const SegmentationOptions& options, cv::Mat& mask,
+                      const cv::Rect& region = {});
+
 // The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
-// (findSubjectRegion), segmentation and clean-up inside it, boundary refinement (its specks
-// and pinholes removed again), then extractSilhouette. A subject too small for a person that
+// (findSubjectRegion), segmentation and clean-up inside it, refineSilhouette, then
+// extractSilhouette. A subject too small for a person that
 // lies in pieces across the frame is reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,

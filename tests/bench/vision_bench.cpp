@@ -136,7 +136,7 @@ void BM_Silhouette(benchmark::State& state) {
   const cv::Rect region = findSubjectRegion(seg.model, f.tpose, so);
   for (auto _ : state) {
     cv::Mat cleaned = cleanMask(seg.raw, o, region);
-    refineBoundary(seg.model, f.tpose, so, cleaned);
+    refineSilhouette(seg.model, f.tpose, so, cleaned, region);
     benchmark::DoNotOptimize(extractSilhouette(cleaned, o));
   }
 }

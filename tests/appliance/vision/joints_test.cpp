@@ -45,11 +45,11 @@ TEST(JointsTest, NarrowestSliceKeepsTheEstimateWithoutAWaist) {
   EXPECT_EQ(w, cv::Point2d(147.0, 60.0));
 }
 
-TEST(JointsTest, FingertipIsTheFarthestVisibleHandPixel) {
+TEST(JointsTest, FingertipIsTheFarthestPixelOfTheHand) {
   cv::Mat m = cv::Mat::zeros(120, 240, CV_8UC1);
   cv::rectangle(m, cv::Rect(40, 50, 120, 20), 255, cv::FILLED);  // forearm
   cv::rectangle(m, cv::Rect(160, 52, 40, 16), 255, cv::FILLED);  // hand, tip at x = 199
-  // A blob above the hand, attached only behind the wrist: not visible from the wrist.
+  // A blob above the hand, attached only behind the wrist: not part of the hand.
   cv::rectangle(m, cv::Rect(100, 10, 110, 8), 255, cv::FILLED);
   cv::rectangle(m, cv::Rect(100, 10, 8, 45), 255, cv::FILLED);
   const auto tip = findFingertip(m, {100.0, 60.0}, {160.0, 60.0}, 80.0);
@@ -57,6 +57,19 @@ TEST(JointsTest, FingertipIsTheFarthestVisibleHandPixel) {
   EXPECT_EQ(tip->x, 199.0);
   EXPECT_GE(tip->y, 52.0);
   EXPECT_LE(tip->y, 67.0);
+}
+
+TEST(JointsTest, TheFingertipsLineToTheWristMayCrossTheThumbsNotch) {
+  cv::Mat m = cv::Mat::zeros(120, 240, CV_8UC1);
+  cv::rectangle(m, cv::Rect(40, 50, 120, 20), 255, cv::FILLED);  // forearm
+  cv::rectangle(m, cv::Rect(160, 52, 30, 17), 255, cv::FILLED);  // palm
+  cv::rectangle(m, cv::Rect(178, 62, 12, 7), 0, cv::FILLED);     // the thumb's notch, open below
+  cv::rectangle(m, cv::Rect(190, 60, 25, 7), 255, cv::FILLED);   // a finger, tip at (214, 66)
+  // The straight line from the tip to the wrist runs through the notch (at x = 185, y ≈ 63).
+  ASSERT_EQ(m.at<uint8_t>(63, 185), 0);
+  const auto tip = findFingertip(m, {100.0, 60.0}, {160.0, 60.0}, 80.0);
+  ASSERT_TRUE(tip.has_value());
+  EXPECT_EQ(*tip, cv::Point2d(214.0, 66.0));
 }
 
 // The corner thresholds are fractions of the body's height, and the armpit corner is the
@@ -87,6 +100,42 @@ TEST(JointsTest, TheShouldersDoNotJumpWithTheBodysHeight) {
     }
     EXPECT_LT(hi[0] - lo[0], 0.75) << "seed " << seed << " l_shoulder";
     EXPECT_LT(hi[1] - lo[1], 0.75) << "seed " << seed << " r_shoulder";
+  }
+}
+
+// The head's top is where the hair's edge is, and the refinement decides that edge pixel
+// by pixel: a lone pixel above it, or a top row that kept only a few of its pixels, must not
+// move the head top by more than that row.
+TEST(JointsTest, TheHeadTopIsTheCrownNotAStrayPixelOfTheHairsEdge) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  for (const unsigned seed : {3u, 8u}) {
+    const synth::Rendered r = synth::render(synth::randomShape(seed), synth::Pose::TPose, camera,
+                                            synth::renderPlate(camera, 1), 2);
+    auto headTop = [](const cv::Mat& m) {
+      const SilhouetteResult s = extractSilhouette(m, SilhouetteOptions{});
+      EXPECT_TRUE(s.silhouette);
+      const ViewAnalysis a = analyseTPose(*s.silhouette, JointOptions{});
+      EXPECT_FALSE(a.failure);
+      return a.joints.at("head_top");
+    };
+    const cv::Point2d top = headTop(r.mask);
+    const int row = static_cast<int>(top.y);
+    std::vector<int> columns;
+    for (int x = 0; x < r.mask.cols; ++x) {
+      if (r.mask.at<uint8_t>(row, x))
+        columns.push_back(x);
+    }
+    ASSERT_GE(columns.size(), 4u) << "seed " << seed;
+    cv::Mat stray = r.mask.clone();
+    stray.at<uint8_t>(row - 1, columns.back()) = 255;
+    EXPECT_EQ(headTop(stray), top) << "seed " << seed;
+    // Only the row's last two pixels kept: the crown's middle stays within a pixel.
+    cv::Mat thinned = r.mask.clone();
+    for (size_t i = 0; i + 2 < columns.size(); ++i)
+      thinned.at<uint8_t>(row, columns[i]) = 0;
+    const cv::Point2d moved = headTop(thinned);
+    EXPECT_EQ(moved.y, top.y) << "seed " << seed;
+    EXPECT_NEAR(moved.x, top.x, 1.0) << "seed " << seed << ", top row " << columns.size() << " px";
   }
 }
 

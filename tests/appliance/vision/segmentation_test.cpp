@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
+
+#include "tests/support/options_check.hpp"
 
 namespace bodybooth::vision {
 namespace {
@@ -160,6 +163,102 @@ TEST(SegmentationTest, TheContactShadowAtTheFeetIsFloor) {
   o.contact_shadow_height = 0.f;
   const cv::Mat kept = refinedLeg(cv::Vec3b(60, 90, 150), o);
   EXPECT_GT(cv::countNonZero(kept(cv::Rect(40, 180, 60, 2))), 80);
+}
+
+TEST(SegmentationTest, RefinementOptionsOutOfRangeNameTheField) {
+  using testing_support::expectRefusedNaming;
+  SegmentationOptions o;
+  o.refine_passes = -1;
+  expectRefusedNaming(o, "refine_passes");
+  o = {};
+  o.refine_passes = 9;
+  expectRefusedNaming(o, "refine_passes");
+  o = {};
+  o.gap_coverage = 1.f;
+  expectRefusedNaming(o, "gap_coverage");
+  o = {};
+  o.gap_coverage = -0.1f;
+  expectRefusedNaming(o, "gap_coverage");
+  o = {};
+  o.gap_contrast = 0.f;
+  expectRefusedNaming(o, "gap_contrast");
+}
+
+// A hand seen palm on, drawn at 8× and averaged down as a camera's pixels average the light:
+// four fingers 4.5 px wide with gaps of 1.5 px between them, free at their tips, on a palm.
+// `truth` receives the pixels whose centre the hand covers.
+cv::Mat spreadHand(const cv::Mat& plate, const cv::Vec3b& skin, cv::Mat& truth) {
+  constexpr int kScale = 8;
+  cv::Mat fine = cv::Mat::zeros(plate.rows * kScale, plate.cols * kScale, CV_8UC1);
+  auto fill = [&](double x, double y, double w, double h) {
+    cv::rectangle(fine,
+                  cv::Rect(cv::Point(static_cast<int>(x * kScale), static_cast<int>(y * kScale)),
+                           cv::Size(static_cast<int>(w * kScale), static_cast<int>(h * kScale))),
+                  255, cv::FILLED);
+  };
+  fill(20, 50, 30, 30);  // palm
+  for (int k = 0; k < 4; ++k)
+    fill(20 + 6 * k + 0.3, 25.3, 4.5, 25);  // fingers, tips at row 25.3
+  cv::Mat coverage;
+  cv::resize(fine, coverage, plate.size(), 0, 0, cv::INTER_AREA);
+  // Centre sampling: the fine pixel at each coarse pixel's centre.
+  truth = cv::Mat::zeros(plate.size(), CV_8UC1);
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x)
+      truth.at<uint8_t>(y, x) = fine.at<uint8_t>(y * kScale + kScale / 2, x * kScale + kScale / 2);
+  }
+  cv::Mat frame = plate.clone();
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols; ++x) {
+      const float c = coverage.at<uint8_t>(y, x) / 255.f;
+      const cv::Vec3f mix = c * cv::Vec3f(skin) + (1.f - c) * cv::Vec3f(plate.at<cv::Vec3b>(y, x));
+      frame.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(cv::saturate_cast<uint8_t>(mix[0]), cv::saturate_cast<uint8_t>(mix[1]),
+                    cv::saturate_cast<uint8_t>(mix[2]));
+    }
+  }
+  return frame;
+}
+
+TEST(SegmentationTest, TheGapsBetweenSpreadFingersAreOpened) {
+  std::mt19937 rng(6);
+  std::normal_distribution<float> noise(0.f, 2.f);
+  cv::Mat plate(100, 70, CV_8UC3);
+  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
+    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(80 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(40 + noise(rng)));
+  }
+  cv::Mat truth;
+  const cv::Mat frame = spreadHand(plate, cv::Vec3b(150, 170, 210), truth);
+  const SegmentationOptions o;
+  const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+  cv::Mat raw;
+  segment(model, frame, o, raw);
+  cv::Mat mask = cleanMask(raw, SilhouetteOptions{});
+  refineBoundary(model, frame, o, mask);
+  keepLargestRegionFilled(mask);
+  // The gaps: background between the fingers, above the palm.
+  cv::Mat between = cv::Mat::zeros(truth.size(), CV_8UC1);
+  between(cv::Rect(21, 27, 22, 23)).setTo(255);
+  between &= (truth == 0);
+  const int gap_px = cv::countNonZero(between);
+  ASSERT_GT(gap_px, 50);
+  // The prefilter and the closing have bridged them (69 of 69 px), and the band refinement
+  // cannot reach inside: a gap is no boundary once it is bridged.
+  EXPECT_GT(cv::countNonZero(mask & between), gap_px * 9 / 10);
+  openGaps(model, frame, o, mask);
+  keepLargestRegionFilled(mask);
+  EXPECT_LE(cv::countNonZero(mask & between), gap_px / 20);  // 0 of 69
+  // What was taken out is background: no more than a few of the hand's pixels went with it.
+  EXPECT_LE(cv::countNonZero(truth & ~mask), 3);  // 0
+  // Off, nothing changes.
+  SegmentationOptions off;
+  off.gap_coverage = 0.f;
+  cv::Mat bridged = cleanMask(raw, SilhouetteOptions{});
+  const cv::Mat before = bridged.clone();
+  openGaps(model, frame, off, bridged);
+  EXPECT_EQ(cv::countNonZero(bridged != before), 0);
 }
 
 TEST(SegmentationTest, AShoeAsDarkAsTheShadowIsKept) {
