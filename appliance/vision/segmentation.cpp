@@ -444,9 +444,7 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
     mask.at<uint8_t>(p) = subject ? 255 : 0;
   }
 }
-}  // namespace
 
-namespace {
 // Where the mask can be nonzero: `region` within the image, or all of it when empty.
 cv::Rect workArea(const cv::Mat& mask, const cv::Rect& region) {
   const cv::Rect image(cv::Point(0, 0), mask.size());
@@ -537,8 +535,8 @@ void openGaps(const BackgroundModel& model, const cv::Mat& frame_bgr,
         mixOf(frame.at<cv::Vec3b>(y, x), frame.at<cv::Vec3b>(s), plate.at<cv::Vec3b>(y, x));
     return mix.num < options.gap_coverage * mix.den;
   };
-  // From the outside in: the silhouette's pixels next to the background first, then the
-  // pixels behind each one taken out, so that a gap opens only where it reaches the outside.
+  // From the boundary in: the silhouette's pixels next to the background first, then the
+  // pixels behind each one taken out, so that a gap opens only where it reaches the background.
   cv::Mat core;  // the pixels whose four neighbours are all silhouette
   cv::erode(before, core, cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3)),
             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
