@@ -124,11 +124,11 @@ cv::Point2d narrowestSlice(const cv::Mat& mask, cv::Point2d wrist, int dir, doub
 
 // Fingertip by hand segmentation (§7.2.1): the pixel farthest from the wrist of the hand,
 // the piece of the silhouette beyond the line through the wrist orthogonal to elbow→wrist
-// (within reach_px) where the forearm's axis crosses that line. The thesis verifies a hand pixel by
-// the line to the wrist staying inside the silhouette; that line crosses the gaps between spread
-// fingers and the notch of the thumb once the silhouette resolves them, so a hand pixel is
-// one connected to the hand instead: another part of the body beyond the line, not touching
-// the hand, is still left out. nullopt when no such pixel.
+// (within reach_px) where the forearm's axis crosses that line. The thesis verifies a hand
+// pixel by the line to the wrist staying inside the silhouette; that line crosses the gaps
+// between spread fingers and the notch of the thumb once the silhouette resolves them, so a
+// hand pixel is one connected to the hand instead: another part of the body beyond the line,
+// not touching the hand, is still left out. nullopt when no such pixel.
 std::optional<cv::Point2d> findFingertip(const cv::Mat& mask, cv::Point2d elbow, cv::Point2d wrist,
                                          double reach_px);
 

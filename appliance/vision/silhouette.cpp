@@ -318,10 +318,10 @@ SilhouetteResult extractSilhouette(const cv::Mat& cleaned, const SilhouetteOptio
 
 void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
                       const SegmentationOptions& options, cv::Mat& mask, const cv::Rect& region) {
-  // The refinement decides each boundary pixel alone: a pixel can come off as a speck, or a
-  // pixel inside the band stay a pinhole. The silhouette is one region without holes again
-  // after each step. The gaps are opened on a settled outline, and their new boundary is
-  // refined in turn.
+  // The gaps are opened on a settled outline, and their new boundary is refined in turn. The
+  // refinement decides each boundary pixel alone: a pixel can come off as a speck, or a pixel
+  // inside the band stay a pinhole; the silhouette is one region without holes again at the
+  // end.
   refineBoundary(model, frame_bgr, options, mask, RefineRows::kAll, region);
   openGaps(model, frame_bgr, options, mask, region);
   for (int pass = 0; pass < options.refine_passes; ++pass)

@@ -78,8 +78,8 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
 
 // The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
 // (findSubjectRegion), segmentation and clean-up inside it, refineSilhouette, then
-// extractSilhouette. A subject too small for a person that
-// lies in pieces across the frame is reported as split (clothing the colour of the curtain).
+// extractSilhouette. A subject too small for a person that lies in pieces across the frame is
+// reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options);

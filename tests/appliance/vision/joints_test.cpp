@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
-#include <stdexcept>
 #include <string>
 
 #include "appliance/vision/silhouette.hpp"

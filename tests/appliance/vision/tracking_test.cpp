@@ -8,7 +8,6 @@
 
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
-#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
