@@ -54,7 +54,8 @@ segmentation:
   alpha_high: 1.5           # α above this: subject (brighter than a highlight)
   chroma_threshold: 8.0     # chromaticity distortion above this: subject
   booth_shadow: true        # discount the curtain's shadows
-  coverage: 0.5             # boundary pixels: subject when the linear-mix coverage reaches this
+  coverage: 0.5             # boundary pixels: subject when their coverage by the mix reaches this
+  shade_allowance: 2.0      # the mix may shade the subject's edge by this many DN per DN of residual (0 = linear mix)
   contact_shadow_height: 0.08  # at the feet (this fraction of the body's height; 0 = off), a
   contact_shadow_margin: 8.0   # boundary pixel a darkened floor explains by this much (DN) is floor
   refine_passes: 1          # boundary refinement passes after the finger gaps are opened

@@ -284,7 +284,8 @@ SessionResult ScanSession::runScan(SessionResult result) {
       scan::writeJpeg(work / "raw" / pipeline::captureImagePath("", view).filename(), image);
     }
     lines_.setLeds(LedPattern::Busy);
-    pipeline::CaptureImages capture{plate_front_, plate_side_, views_};
+    // Camera frames: full-resolution colour (RGB888), none chroma-subsampled.
+    pipeline::CaptureImages capture{plate_front_, plate_side_, views_, {}};
     manifest = pipeline::processCapture(capture, work, config_.pipeline);
     result.log.push_back("processing: " + std::to_string(manifest.errors.size()) + " errors");
     if (manifest.ok())

@@ -102,6 +102,7 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("chroma_threshold", seg.chroma_threshold);
     s.get("booth_shadow", seg.booth_shadow);
     s.get("coverage", seg.coverage);
+    s.get("shade_allowance", seg.shade_allowance);
     s.get("contact_shadow_height", seg.contact_shadow_height);
     s.get("contact_shadow_margin", seg.contact_shadow_margin);
     s.get("refine_passes", seg.refine_passes);

@@ -5,12 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <stdexcept>
 #include <system_error>
 
 #include "appliance/vision/overlay.hpp"
+#include "common/image/chroma.hpp"
 #include "common/log/log.hpp"
 #include "common/scan/scan_dir.hpp"
 
@@ -43,18 +43,18 @@ std::string viewLabel(ViewId v) {
   return viewFiles(v).label;
 }
 
-cv::Mat loadImage(const fs::path& path, const std::string& label,
-                  std::vector<scan::StepError>& errors) {
+image::ColourImage loadImage(const fs::path& path, const std::string& label,
+                             std::vector<scan::StepError>& errors) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     errors.push_back({label + ": load", "missing image " + path.string()});
     return {};
   }
-  cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
-  if (image.empty()) {
+  image::ColourImage loaded = image::readColourImage(path);
+  if (loaded.bgr.empty()) {
     errors.push_back({label + ": load", "cannot decode " + path.string() + " as an image"});
   }
-  return image;
+  return loaded;
 }
 
 std::string utcNow() {
@@ -86,11 +86,14 @@ fs::path captureImagePath(const fs::path& capture_dir, ViewId view) {
 CaptureImages loadCapture(const fs::path& capture_dir, std::vector<scan::StepError>& errors) {
   CaptureImages c;
   c.background_front =
-      loadImage(capture_dir / "images" / "background_front.jpg", "front background", errors);
+      loadImage(capture_dir / "images" / "background_front.jpg", "front background", errors).bgr;
   c.background_side =
-      loadImage(capture_dir / "images" / "background_side.jpg", "side background", errors);
+      loadImage(capture_dir / "images" / "background_side.jpg", "side background", errors).bgr;
   for (const ViewId v : scan::kAllViews) {
-    c.views[v] = loadImage(captureImagePath(capture_dir, v), viewLabel(v), errors);
+    image::ColourImage view = loadImage(captureImagePath(capture_dir, v), viewLabel(v), errors);
+    c.views[v] = std::move(view.bgr);
+    if (view.chroma_subsampled)
+      c.chroma_subsampled.insert(v);
   }
   return c;
 }
@@ -131,9 +134,12 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
                std::to_string(plate.rows));
       continue;
     }
-    const auto model = vision::BackgroundModel::fromPlate(plate, options.segmentation);
+    vision::SegmentationOptions segmentation = options.segmentation;
+    if (capture.chroma_subsampled.contains(v))
+      segmentation.shade_allowance = 0.f;
+    const auto model = vision::BackgroundModel::fromPlate(plate, segmentation);
     vision::SilhouetteResult sil =
-        vision::silhouetteOfFrame(model, image, options.segmentation, options.silhouette);
+        vision::silhouetteOfFrame(model, image, segmentation, options.silhouette);
     if (v == ViewId::Side && sil.silhouette) {
       sil.silhouette->cut_row.reset();  // the side camera sees no gap between the legs
     }

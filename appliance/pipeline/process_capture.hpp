@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/core/mat.hpp>
+#include <set>
 
 #include "appliance/vision/joints.hpp"
 #include "appliance/vision/segmentation.hpp"
@@ -31,6 +32,9 @@ struct CaptureImages {
   cv::Mat background_front;
   cv::Mat background_side;
   std::map<scan::ViewId, cv::Mat> views;
+  // Views whose colour came at a lower resolution than their brightness (4:2:0 or 4:2:2
+  // JPEG files): their boundaries are refined by the linear mix (shade_allowance 0).
+  std::set<scan::ViewId> chroma_subsampled;
 };
 
 // Reads a capture directory laid out like shared/data/booth-s1/images. Unreadable files are

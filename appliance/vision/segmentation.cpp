@@ -118,6 +118,9 @@ void SegmentationOptions::check() const {
   if (!(coverage > 0.f && coverage < 1.f)) {
     fail("coverage must be in (0, 1), got " + std::to_string(coverage));
   }
+  if (!(shade_allowance >= 0.f && shade_allowance <= 100.f)) {
+    fail("shade_allowance must be in [0, 100], got " + std::to_string(shade_allowance));
+  }
   if (!(contact_shadow_height >= 0.f && contact_shadow_height <= 0.5f)) {
     fail("contact_shadow_height must be in [0, 0.5], got " + std::to_string(contact_shadow_height));
   }
@@ -365,6 +368,30 @@ Mix mixOf(const cv::Vec3b& f, const cv::Vec3b& s, const cv::Vec3b& e) {
   return m;
 }
 
+// The coverage 1 − b of F = a S + b E that minimises |F − a S − b E|² + λ (a + b − 1)², with
+// λ = |S|² / allowance² (SegmentationOptions::shade_allowance); the linear mix when 0.
+// a + b − 1 = c (k − 1) for a subject shaded by k at the edge, so the second term prices
+// the shading offset (a + b − 1) S in DN. Doubles: at λ's scale the 2 × 2 determinant of
+// 8-bit colours cancels most of float's digits.
+float coverageOf(const cv::Vec3b& f, const cv::Vec3b& s, const cv::Vec3b& e, const Mix& mix,
+                 float allowance) {
+  if (allowance <= 0.f)
+    return mix.num / mix.den;
+  const cv::Vec3d fv(f);
+  const cv::Vec3d sv(s);
+  const cv::Vec3d ev(e);
+  const double a = allowance;
+  const double lambda = sv.dot(sv) / (a * a);
+  const double ss = sv.dot(sv) + lambda;
+  const double se = sv.dot(ev) + lambda;
+  const double ee = ev.dot(ev) + lambda;
+  const double fs = fv.dot(sv) + lambda;
+  const double fe = fv.dot(ev) + lambda;
+  // det = |S|²|E|² − (S·E)² + λ|S − E|² > 0 for S ≠ E (the caller's mix.den ≥ 1).
+  const double det = ss * ee - se * se;
+  return static_cast<float>(1.0 - (ss * fe - se * fs) / det);
+}
+
 // Is F the plate darkened (F ≈ αE, α < 1) rather than a mix of S and E, by more than
 // `margin`? Both are distances of F from a line through E: to the shadow line through the
 // origin, and to the mixing line towards S.
@@ -384,7 +411,7 @@ bool darkenedPlate(const cv::Vec3b& f, const cv::Vec3b& e, const Mix& mix, float
 // refineBoundary() on (sub-)images of the same size; `mask` may be a view into a larger mask.
 // Rows from `shadow_row` on are tested for contact shadow.
 void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, float coverage,
-                      int shadow_row, float shadow_margin, cv::Mat mask) {
+                      float allowance, int shadow_row, float shadow_margin, cv::Mat mask) {
   cv::Mat inner;
   cv::Mat outer;
   // r erosions by a 3 × 3 square are one by a (2r + 1) square, in one pass.
@@ -413,7 +440,7 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
   for (const cv::Point& d : offsets)
     steps.push_back(d.y * static_cast<std::ptrdiff_t>(inner.step[0]) + d.x);
   for (const cv::Point& p : pixels) {
-    // Nearest interior pixel: the subject colour S of the linear mix.
+    // Nearest interior pixel: the subject colour S of the mix.
     cv::Point s(-1, -1);
     if (p.x >= search && p.y >= search && p.x + search < w && p.y + search < h) {
       const uint8_t* centre = inner.ptr<uint8_t>(p.y) + p.x;
@@ -436,10 +463,11 @@ void refineBoundaryIn(const cv::Mat& plate, const cv::Mat& frame_bgr, int r, flo
       continue;
     const cv::Vec3b e = plate.at<cv::Vec3b>(p);
     const cv::Vec3b f = frame_bgr.at<cv::Vec3b>(p);
-    const Mix mix = mixOf(f, frame_bgr.at<cv::Vec3b>(s), e);
+    const cv::Vec3b subject_colour = frame_bgr.at<cv::Vec3b>(s);
+    const Mix mix = mixOf(f, subject_colour, e);
     if (mix.den < 1.f)
       continue;  // subject colour ≈ background: no evidence either way
-    const bool subject = mix.num >= coverage * mix.den &&
+    const bool subject = coverageOf(f, subject_colour, e, mix, allowance) >= coverage &&
                          !(p.y >= shadow_row && darkenedPlate(f, e, mix, shadow_margin));
     mask.at<uint8_t>(p) = subject ? 255 : 0;
   }
@@ -486,8 +514,8 @@ void refineBoundary(const BackgroundModel& model, const cv::Mat& frame_bgr,
     if (work.height <= 0)
       return;
   }
-  refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, feet - work.y,
-                   options.contact_shadow_margin, mask(work));
+  refineBoundaryIn(model.raw()(work), frame_bgr(work), r, options.coverage, options.shade_allowance,
+                   feet - work.y, options.contact_shadow_margin, mask(work));
 }
 
 void openGaps(const BackgroundModel& model, const cv::Mat& frame_bgr,

@@ -30,8 +30,17 @@ struct SegmentationOptions {
   float alpha_high = 1.5f;        // α above: subject (brighter than any highlight)
   float chroma_threshold = 8.0f;  // CD above: subject (DN with a plate; b_i units when statistical)
   bool booth_shadow = true;       // discount shifts towards the booth colour in darker pixels
-  float coverage = 0.5f;     // boundary pixels: subject iff linear-mix coverage ≥ this (0–1)
-  int refine_radius_px = 2;  // boundary band half-width for the coverage refinement (px)
+  float coverage = 0.5f;          // boundary pixels: subject iff their coverage ≥ this (0–1)
+  int refine_radius_px = 2;       // boundary band half-width for the coverage refinement (px)
+  // A boundary pixel F mixes the plate E and the subject as it is at its edge, which is not
+  // quite the colour S found refine_radius_px inside: where the surface turns away, a limb
+  // lit from above is brighter along its top and darker along its underside. The mix is
+  // F = a S + b E with coverage c = 1 − b, and the subject's shade there, a / c, is free at a
+  // cost: shading it by shade_allowance DN costs as much as 1 DN of colour that the mix
+  // leaves unexplained. 0 = the plain linear mix F = c S + (1 − c) E, which is what frames
+  // with subsampled colour need (4:2:0 JPEG, video): their colour smears across the edge and
+  // only their brightness is sharp, so a brighter or darker edge is not the subject's shade.
+  float shade_allowance = 2.0f;  // DN of shading per DN of residual (0–100; 0 = linear mix)
   // After the gaps are opened (openGaps), the refinement runs this many more passes above the
   // feet: the gaps' new boundary is decided in turn, and each pass moves the boundary at most
   // 1 px outwards. A second pass also takes the shaded side of grey trousers back from the
@@ -114,8 +123,8 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
 const char* plateKernelName();
 
 // Moves the boundary of a cleaned mask to where the unfiltered frame is at least
-// `options.coverage` subject, by the linear mixing model F = c S + (1 − c) E with S the
-// colour of the nearest interior pixel. Works only in a band around the boundary: one pass
+// `options.coverage` subject, by the mixing model of shade_allowance with S the colour of the
+// nearest interior pixel. Works only in a band around the boundary: one pass
 // moves it at most 1 px outwards. At the feet, a pixel that is the plate darkened (F ≈ αE,
 // α < 1) rather than a mix is floor shadow (contact_shadow_height). A further pass there
 // would take the shadow beside a heel for a dark shoe one pixel further each time, so with

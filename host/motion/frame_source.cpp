@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
+#include <utility>
+
+#include "common/image/chroma.hpp"
 
 namespace bodybooth::motion {
 
@@ -28,6 +30,8 @@ FrameSource::FrameSource(const fs::path& path) {
   video_.open(path.string(), cv::CAP_FFMPEG);
   if (!video_.isOpened())
     throw FrameSourceError(path.string() + ": cannot open it as a video");
+  chroma_subsampled_ = image::pixelFormatChromaSubsampled(
+      static_cast<int>(video_.get(cv::CAP_PROP_CODEC_PIXEL_FORMAT)));
 }
 
 bool FrameSource::next(cv::Mat& frame, std::string& name) {
@@ -35,9 +39,11 @@ bool FrameSource::next(cv::Mat& frame, std::string& name) {
     if (index_ >= files_.size())
       return false;
     const fs::path& f = files_[index_++];
-    frame = cv::imread(f.string(), cv::IMREAD_COLOR);
-    if (frame.empty())
+    image::ColourImage loaded = image::readColourImage(f);
+    if (loaded.bgr.empty())
       throw FrameSourceError(f.string() + ": cannot read it as an image");
+    frame = std::move(loaded.bgr);
+    chroma_subsampled_ = loaded.chroma_subsampled;
     name = f.stem().string();
     return true;
   }

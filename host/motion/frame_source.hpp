@@ -23,11 +23,15 @@ class FrameSource {
   // The next frame (8-bit BGR) and its name (file stem, or frame_NNNNN); false at the end.
   // Throws FrameSourceError for a frame file that cannot be read.
   bool next(cv::Mat& frame, std::string& name);
+  // Whether the last frame's colour came at a lower resolution than its brightness: a 4:2:0
+  // or 4:2:2 JPEG file, or a video whose decoder's pixel format is not 4:4:4 or RGB.
+  bool chromaSubsampled() const { return chroma_subsampled_; }
 
  private:
   std::vector<std::filesystem::path> files_;
   size_t index_ = 0;
   cv::VideoCapture video_;
+  bool chroma_subsampled_ = false;
 };
 
 }  // namespace bodybooth::motion

@@ -115,7 +115,11 @@ TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& opt
   cv::Mat background = cv::imread(req.background.string(), cv::IMREAD_COLOR);
   if (background.empty())
     throw TrackError(req.background.string() + ": cannot read the background image");
-  vision::BodyTracker tracker(background, model, options);
+  // The first frame fixes the tracker's resolution and how it refines boundaries.
+  vision::SegmentationOptions segmentation;
+  if (source.chromaSubsampled())
+    segmentation.shade_allowance = 0.f;
+  vision::BodyTracker tracker(background, model, options, segmentation);
   TrackResult result;
   std::vector<cv::Mat> silhouettes;
   std::vector<cv::Mat> images;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <random>
+#include <utility>
 
 namespace bodybooth::synth {
 namespace {
@@ -416,28 +417,34 @@ Rendered render(const BodyShape& shape, Pose pose, const PinholeCamera& camera,
   return out;
 }
 
+Capture renderCapture(const BodyShape& shape, cv::Size size, unsigned seed) {
+  const PinholeCamera front = frontCamera(size);
+  const PinholeCamera side = sideCamera(size);
+  Capture c;
+  c.plate_front = renderPlate(front, seed * 7 + 1);
+  c.plate_side = renderPlate(side, seed * 7 + 2);
+  c.views["front"] = render(shape, Pose::TPose, front, c.plate_front, seed * 7 + 3);
+  c.views["side"] = render(shape, Pose::TPose, side, c.plate_side, seed * 7 + 4);
+  c.views["joint"] = render(shape, Pose::JointView, front, c.plate_front, seed * 7 + 5);
+  c.views["arms_side"] = render(shape, Pose::ArmsSide, front, c.plate_front, seed * 7 + 6);
+  return c;
+}
+
 std::map<std::string, Rendered> writeCapture(const BodyShape& shape,
                                              const std::filesystem::path& dir, cv::Size size,
                                              unsigned seed) {
   namespace fs = std::filesystem;
   fs::create_directories(dir / "images");
-  const PinholeCamera front = frontCamera(size);
-  const PinholeCamera side = sideCamera(size);
-  const cv::Mat front_plate = renderPlate(front, seed * 7 + 1);
-  const cv::Mat side_plate = renderPlate(side, seed * 7 + 2);
-  std::map<std::string, Rendered> views;
-  views["front"] = render(shape, Pose::TPose, front, front_plate, seed * 7 + 3);
-  views["side"] = render(shape, Pose::TPose, side, side_plate, seed * 7 + 4);
-  views["joint"] = render(shape, Pose::JointView, front, front_plate, seed * 7 + 5);
-  views["arms_side"] = render(shape, Pose::ArmsSide, front, front_plate, seed * 7 + 6);
+  Capture c = renderCapture(shape, size, seed);
   const std::vector<int> jpeg = {cv::IMWRITE_JPEG_QUALITY, 95};
-  cv::imwrite((dir / "images" / "background_front.jpg").string(), front_plate, jpeg);
-  cv::imwrite((dir / "images" / "background_side.jpg").string(), side_plate, jpeg);
-  cv::imwrite((dir / "images" / "tpose_front.jpg").string(), views["front"].image, jpeg);
-  cv::imwrite((dir / "images" / "tpose_side.jpg").string(), views["side"].image, jpeg);
-  cv::imwrite((dir / "images" / "joint_front.jpg").string(), views["joint"].image, jpeg);
-  cv::imwrite((dir / "images" / "armsside_front.jpg").string(), views["arms_side"].image, jpeg);
-  return views;
+  const fs::path images = dir / "images";
+  cv::imwrite((images / "background_front.jpg").string(), c.plate_front, jpeg);
+  cv::imwrite((images / "background_side.jpg").string(), c.plate_side, jpeg);
+  cv::imwrite((images / "tpose_front.jpg").string(), c.views["front"].image, jpeg);
+  cv::imwrite((images / "tpose_side.jpg").string(), c.views["side"].image, jpeg);
+  cv::imwrite((images / "joint_front.jpg").string(), c.views["joint"].image, jpeg);
+  cv::imwrite((images / "armsside_front.jpg").string(), c.views["arms_side"].image, jpeg);
+  return std::move(c.views);
 }
 
 }  // namespace bodybooth::synth

@@ -104,8 +104,18 @@ ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera)
 // The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
 
-// Writes a capture directory (images/background_*.jpg, tpose_*, joint_front, armsside_front)
-// and returns the renders by view name ("front", "side", "joint", "arms_side").
+// The two background plates and the four views of one person, by view name ("front",
+// "side", "joint", "arms_side").
+struct Capture {
+  cv::Mat plate_front;
+  cv::Mat plate_side;
+  std::map<std::string, Rendered> views;
+};
+Capture renderCapture(const BodyShape& shape, cv::Size size, unsigned seed);
+
+// Writes renderCapture's images as a capture directory (images/background_*.jpg, tpose_*,
+// joint_front, armsside_front: JPEG, quality 95, colour at 4:2:0 as OpenCV writes it) and
+// returns the renders by view name.
 std::map<std::string, Rendered> writeCapture(const BodyShape& shape,
                                              const std::filesystem::path& dir, cv::Size size,
                                              unsigned seed);

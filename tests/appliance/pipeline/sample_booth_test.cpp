@@ -79,8 +79,8 @@ TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
     const double uni = cv::countNonZero(ours | truth);
     const double iou = inter / uni;
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // Target 0.98 (issue); measured 0.9798–0.9810 — see the README's accuracy table.
-    EXPECT_GE(iou, 0.979) << scan::viewName(view);
+    // The issue's target; measured 0.9815–0.9834 — see the README's accuracy table.
+    EXPECT_GE(iou, 0.98) << scan::viewName(view);
     // One region without holes: no speck or pinhole from the boundary refinement.
     std::vector<std::vector<cv::Point>> contours;
     std::vector<cv::Vec4i> hierarchy;

@@ -165,9 +165,83 @@ TEST(SegmentationTest, TheContactShadowAtTheFeetIsFloor) {
   EXPECT_GT(cv::countNonZero(kept(cv::Rect(40, 180, 60, 2))), 80);
 }
 
+// A forearm held out sideways, lit from above, drawn at 8× and averaged down: where its
+// surface turns away from the camera, its top rim is up to 60 % brighter than the sleeve
+// inside and its underside as much darker, fading over one and a half pixels. Its edges climb a
+// pixel over the 64 columns, so that they cross every sub-pixel position. `truth` receives
+// the pixels whose centre the arm covers.
+cv::Mat shadedArm(const cv::Mat& plate, const cv::Vec3f& sleeve, cv::Mat& truth) {
+  constexpr int kScale = 8;
+  const cv::Size fine_size(plate.cols * kScale, plate.rows * kScale);
+  cv::Mat fine(fine_size, CV_32FC3);
+  cv::Mat inside = cv::Mat::zeros(fine_size, CV_8UC1);
+  for (int y = 0; y < fine_size.height; ++y) {
+    for (int x = 0; x < fine_size.width; ++x) {
+      const double u = (x + 0.5) / kScale;  // image coordinates of the fine sample
+      const double v = (y + 0.5) / kScale;
+      const double top = 20.3 + u / 64.0;
+      const double bottom = top + 24.0;
+      cv::Vec3f colour(plate.at<cv::Vec3b>(y / kScale, x / kScale));
+      if (u >= 4 && v >= top && v < bottom) {
+        const double rim = 0.6 * (std::exp(-(v - top) / 1.5) - std::exp(-(bottom - v) / 1.5));
+        colour = sleeve * static_cast<float>(1.0 + rim);
+        inside.at<uint8_t>(y, x) = 255;
+      }
+      fine.at<cv::Vec3f>(y, x) = colour;
+    }
+  }
+  cv::Mat averaged;
+  cv::resize(fine, averaged, plate.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat frame;
+  averaged.convertTo(frame, CV_8UC3);
+  truth = cv::Mat::zeros(plate.size(), CV_8UC1);
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x)
+      truth.at<uint8_t>(y, x) =
+          inside.at<uint8_t>(y * kScale + kScale / 2, x * kScale + kScale / 2);
+  }
+  return frame;
+}
+
+TEST(SegmentationTest, AShadedRimIsPlacedWhereTheArmEnds) {
+  std::mt19937 rng(8);
+  std::normal_distribution<float> noise(0.f, 2.f);
+  cv::Mat plate(64, 140, CV_8UC3);
+  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
+    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(80 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(40 + noise(rng)));
+  }
+  cv::Mat truth;
+  const cv::Mat frame = shadedArm(plate, cv::Vec3f(110, 130, 160), truth);
+  // Started from the truth, the refinement decides every pixel a row either side of it.
+  const cv::Rect top_rows(8, 16, 130, 10);     // the top edge runs from row 20.4 to 22.5
+  const cv::Rect bottom_rows(8, 40, 130, 10);  // the bottom edge, 24 rows lower
+  auto wrong = [&](const SegmentationOptions& o, const cv::Rect& rows) {
+    const BackgroundModel model = BackgroundModel::fromPlate(plate, o);
+    cv::Mat mask = truth.clone();
+    refineBoundary(model, frame, o, mask);
+    return cv::countNonZero((mask != truth)(rows));
+  };
+  SegmentationOptions shaded;
+  shaded.contact_shadow_height = 0.f;                                  // no feet here
+  EXPECT_LE(wrong(shaded, top_rows) + wrong(shaded, bottom_rows), 2);  // 0 + 0
+  // The plain linear mix reads the bright rim as more arm than it is: in 14 of the 130
+  // columns the top edge is a row too high (and the bottom edge in 4).
+  SegmentationOptions linear = shaded;
+  linear.shade_allowance = 0.f;
+  EXPECT_GE(wrong(linear, top_rows), 10);
+}
+
 TEST(SegmentationTest, RefinementOptionsOutOfRangeNameTheField) {
   using testing_support::expectRefusedNaming;
   SegmentationOptions o;
+  o.shade_allowance = -0.5f;
+  expectRefusedNaming(o, "shade_allowance");
+  o = {};
+  o.shade_allowance = 101.f;
+  expectRefusedNaming(o, "shade_allowance");
+  o = {};
   o.refine_passes = -1;
   expectRefusedNaming(o, "refine_passes");
   o = {};

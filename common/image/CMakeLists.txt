@@ -1,0 +1,1 @@
+bodybooth_library(bodybooth_image SOURCES chroma.cpp DEPS bodybooth::opencv)
