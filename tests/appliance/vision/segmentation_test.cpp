@@ -165,6 +165,29 @@ TEST(SegmentationTest, TheContactShadowAtTheFeetIsFloor) {
   EXPECT_GT(cv::countNonZero(kept(cv::Rect(40, 180, 60, 2))), 80);
 }
 
+// An empty booth's blue curtain with 2 DN of sensor noise.
+cv::Mat curtainPlate(cv::Size size, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, 2.f);
+  cv::Mat plate(size, CV_8UC3);
+  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
+    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(80 + noise(rng)),
+                    cv::saturate_cast<uint8_t>(40 + noise(rng)));
+  }
+  return plate;
+}
+
+// A shape drawn `scale` times finer, sampled at each pixel's centre as the exact masks are.
+cv::Mat centreSamples(const cv::Mat& fine, int scale) {
+  cv::Mat truth = cv::Mat::zeros(fine.rows / scale, fine.cols / scale, CV_8UC1);
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x)
+      truth.at<uint8_t>(y, x) = fine.at<uint8_t>(y * scale + scale / 2, x * scale + scale / 2);
+  }
+  return truth;
+}
+
 // A forearm held out sideways, lit from above, drawn at 8× and averaged down: where its
 // surface turns away from the camera, its top rim is up to 60 % brighter than the sleeve
 // inside and its underside as much darker, fading over one and a half pixels. Its edges climb a
@@ -194,24 +217,12 @@ cv::Mat shadedArm(const cv::Mat& plate, const cv::Vec3f& sleeve, cv::Mat& truth)
   cv::resize(fine, averaged, plate.size(), 0, 0, cv::INTER_AREA);
   cv::Mat frame;
   averaged.convertTo(frame, CV_8UC3);
-  truth = cv::Mat::zeros(plate.size(), CV_8UC1);
-  for (int y = 0; y < truth.rows; ++y) {
-    for (int x = 0; x < truth.cols; ++x)
-      truth.at<uint8_t>(y, x) =
-          inside.at<uint8_t>(y * kScale + kScale / 2, x * kScale + kScale / 2);
-  }
+  truth = centreSamples(inside, kScale);
   return frame;
 }
 
 TEST(SegmentationTest, AShadedRimIsPlacedWhereTheArmEnds) {
-  std::mt19937 rng(8);
-  std::normal_distribution<float> noise(0.f, 2.f);
-  cv::Mat plate(64, 140, CV_8UC3);
-  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
-    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
-                    cv::saturate_cast<uint8_t>(80 + noise(rng)),
-                    cv::saturate_cast<uint8_t>(40 + noise(rng)));
-  }
+  const cv::Mat plate = curtainPlate(cv::Size(140, 64), 8);
   cv::Mat truth;
   const cv::Mat frame = shadedArm(plate, cv::Vec3f(110, 130, 160), truth);
   // Started from the truth, the refinement decides every pixel a row either side of it.
@@ -234,28 +245,18 @@ TEST(SegmentationTest, AShadedRimIsPlacedWhereTheArmEnds) {
 }
 
 TEST(SegmentationTest, RefinementOptionsOutOfRangeNameTheField) {
-  using testing_support::expectRefusedNaming;
-  SegmentationOptions o;
-  o.shade_allowance = -0.5f;
-  expectRefusedNaming(o, "shade_allowance");
-  o = {};
-  o.shade_allowance = 101.f;
-  expectRefusedNaming(o, "shade_allowance");
-  o = {};
-  o.refine_passes = -1;
-  expectRefusedNaming(o, "refine_passes");
-  o = {};
-  o.refine_passes = 9;
-  expectRefusedNaming(o, "refine_passes");
-  o = {};
-  o.gap_coverage = 1.f;
-  expectRefusedNaming(o, "gap_coverage");
-  o = {};
-  o.gap_coverage = -0.1f;
-  expectRefusedNaming(o, "gap_coverage");
-  o = {};
-  o.gap_contrast = 0.f;
-  expectRefusedNaming(o, "gap_contrast");
+  auto refused = [](auto set, const char* field) {
+    SegmentationOptions o;
+    set(o);
+    testing_support::expectRefusedNaming(o, field);
+  };
+  refused([](SegmentationOptions& o) { o.shade_allowance = -0.5f; }, "shade_allowance");
+  refused([](SegmentationOptions& o) { o.shade_allowance = 101.f; }, "shade_allowance");
+  refused([](SegmentationOptions& o) { o.refine_passes = -1; }, "refine_passes");
+  refused([](SegmentationOptions& o) { o.refine_passes = 9; }, "refine_passes");
+  refused([](SegmentationOptions& o) { o.gap_coverage = 1.f; }, "gap_coverage");
+  refused([](SegmentationOptions& o) { o.gap_coverage = -0.1f; }, "gap_coverage");
+  refused([](SegmentationOptions& o) { o.gap_contrast = 0.f; }, "gap_contrast");
 }
 
 // A hand seen palm on, drawn at 8× and averaged down as a camera's pixels average the light:
@@ -275,12 +276,7 @@ cv::Mat spreadHand(const cv::Mat& plate, const cv::Vec3b& skin, cv::Mat& truth) 
     fill(20 + 6 * k + 0.3, 25.3, 4.5, 25);  // fingers, tips at row 25.3
   cv::Mat coverage;
   cv::resize(fine, coverage, plate.size(), 0, 0, cv::INTER_AREA);
-  // Centre sampling: the fine pixel at each coarse pixel's centre.
-  truth = cv::Mat::zeros(plate.size(), CV_8UC1);
-  for (int y = 0; y < truth.rows; ++y) {
-    for (int x = 0; x < truth.cols; ++x)
-      truth.at<uint8_t>(y, x) = fine.at<uint8_t>(y * kScale + kScale / 2, x * kScale + kScale / 2);
-  }
+  truth = centreSamples(fine, kScale);
   cv::Mat frame = plate.clone();
   for (int y = 0; y < frame.rows; ++y) {
     for (int x = 0; x < frame.cols; ++x) {
@@ -295,14 +291,7 @@ cv::Mat spreadHand(const cv::Mat& plate, const cv::Vec3b& skin, cv::Mat& truth) 
 }
 
 TEST(SegmentationTest, TheGapsBetweenSpreadFingersAreOpened) {
-  std::mt19937 rng(6);
-  std::normal_distribution<float> noise(0.f, 2.f);
-  cv::Mat plate(100, 70, CV_8UC3);
-  for (auto it = plate.begin<cv::Vec3b>(); it != plate.end<cv::Vec3b>(); ++it) {
-    *it = cv::Vec3b(cv::saturate_cast<uint8_t>(180 + noise(rng)),
-                    cv::saturate_cast<uint8_t>(80 + noise(rng)),
-                    cv::saturate_cast<uint8_t>(40 + noise(rng)));
-  }
+  const cv::Mat plate = curtainPlate(cv::Size(70, 100), 6);
   cv::Mat truth;
   const cv::Mat frame = spreadHand(plate, cv::Vec3b(150, 170, 210), truth);
   const SegmentationOptions o;
