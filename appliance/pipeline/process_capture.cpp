@@ -135,8 +135,10 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
       continue;
     }
     vision::SegmentationOptions segmentation = options.segmentation;
-    if (capture.chroma_subsampled.contains(v))
+    if (capture.chroma_subsampled.contains(v)) {
       segmentation.shade_allowance = 0.f;
+      record.quality.push_back("chroma_subsampled");
+    }
     const auto model = vision::BackgroundModel::fromPlate(plate, segmentation);
     vision::SilhouetteResult sil =
         vision::silhouetteOfFrame(model, image, segmentation, options.silhouette);

@@ -33,7 +33,8 @@ struct CaptureImages {
   cv::Mat background_side;
   std::map<scan::ViewId, cv::Mat> views;
   // Views whose colour came at a lower resolution than their brightness (4:2:0 or 4:2:2
-  // JPEG files): their boundaries are refined by the linear mix (shade_allowance 0).
+  // JPEG files): their boundaries are refined by the linear mix (shade_allowance 0), and the
+  // manifest flags them `chroma_subsampled`.
   std::set<scan::ViewId> chroma_subsampled;
 };
 

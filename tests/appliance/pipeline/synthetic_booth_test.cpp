@@ -1,6 +1,7 @@
 // End to end on people the product has never seen: seeded random bodies in the synthetic
 // booth (tests/support), processed like a real capture, checked against their exact masks and
 // projected joints.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -95,7 +96,10 @@ TEST_P(SyntheticBoothTest, JointsAndSilhouettesOfAnUnseenPerson) {
   std::vector<scan::StepError> errors;
   const CaptureImages images = loadCapture(root_ / "capture", errors);
   EXPECT_EQ(images.chroma_subsampled.size(), 4u) << "OpenCV writes JPEG colour at 4:2:0";
-  expectTheTruth(processCapture(images, root_ / "scan", PipelineOptions{}, errors), truth);
+  const scan::Manifest m = processCapture(images, root_ / "scan", PipelineOptions{}, errors);
+  for (const auto& [view, record] : m.views)
+    EXPECT_THAT(record.quality, ::testing::Contains("chroma_subsampled")) << scan::viewName(view);
+  expectTheTruth(m, truth);
 }
 
 // The same person as a camera's frames, at full colour resolution: the boundaries are
@@ -107,7 +111,10 @@ TEST_P(SyntheticBoothTest, JointsAndSilhouettesFromFullColourFrames) {
   images.views[ViewId::Side] = c.views.at("side").image;
   images.views[ViewId::Joint] = c.views.at("joint").image;
   images.views[ViewId::ArmsSide] = c.views.at("arms_side").image;
-  expectTheTruth(processCapture(images, root_ / "scan", PipelineOptions{}), c.views);
+  const scan::Manifest m = processCapture(images, root_ / "scan", PipelineOptions{});
+  for (const auto& [view, record] : m.views)
+    EXPECT_THAT(record.quality, ::testing::Not(::testing::Contains("chroma_subsampled")));
+  expectTheTruth(m, c.views);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, SyntheticBoothTest, ::testing::Range(1u, 13u));
