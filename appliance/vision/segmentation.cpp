@@ -381,8 +381,9 @@ float coverageOf(const cv::Vec3b& f, const cv::Vec3b& s, const cv::Vec3b& e, con
   const cv::Vec3d sv(s);
   const cv::Vec3d ev(e);
   const double a = allowance;
-  const double lambda = sv.dot(sv) / (a * a);
-  const double ss = sv.dot(sv) + lambda;
+  const double s2 = sv.dot(sv);
+  const double lambda = s2 / (a * a);
+  const double ss = s2 + lambda;
   const double se = sv.dot(ev) + lambda;
   const double ee = ev.dot(ev) + lambda;
   const double fs = fv.dot(sv) + lambda;

@@ -68,12 +68,18 @@ TEST(ChromaTest, CutOrCorruptHeadersAreReadSafely) {
     const std::vector<uint8_t> cut(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
     EXPECT_EQ(jpegChromaSubsampled(cut), n >= frame_end) << n << " bytes";
   }
+  // Bytes changed anywhere: read within bounds. Changed after the frame header only: the
+  // answer stays the header's.
   std::mt19937 rng(12);
   for (int i = 0; i < 20000; ++i) {
     std::vector<uint8_t> b = full;
     for (int k = 0; k < 3; ++k)
       b[rng() % b.size()] = static_cast<uint8_t>(rng());
     (void)jpegChromaSubsampled(b);
+    std::vector<uint8_t> tail = full;
+    for (int k = 0; k < 3; ++k)
+      tail[frame_end + rng() % (tail.size() - frame_end)] = static_cast<uint8_t>(rng());
+    EXPECT_TRUE(jpegChromaSubsampled(tail));
   }
 }
 
