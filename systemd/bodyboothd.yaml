@@ -61,6 +61,10 @@ segmentation:
   refine_passes: 1          # boundary refinement passes after the finger gaps are opened
   gap_coverage: 0.3         # a pixel this little of its most distinct neighbour (0 = off) is a gap…
   gap_contrast: 40.0        # …between fingers when that neighbour differs from the plate by this (DN)
+  light_compensate: true    # take the light's drift since the plate out of each shot (per colour gain)
+  light_tolerance: 0.06     # the curtain and floor agree with the gains within this (relative)…
+  light_max_change: 0.25    # …and a gain beyond this change, or fewer than this fraction of the
+  light_min_agreement: 0.5  # booth agreeing, is a changed booth: "retake the empty-booth image"
 silhouette:
   open_px: 3                # opening, then closing, square elements (odd; 1 = off)
   close_px: 3

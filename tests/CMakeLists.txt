@@ -32,10 +32,11 @@ bodybooth_test(appliance_vision_test
   SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
           appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp
           appliance/vision/skeleton_test.cpp appliance/vision/joints_test.cpp
-          appliance/vision/tracking_test.cpp
+          appliance/vision/tracking_test.cpp appliance/vision/light_drift_test.cpp
   DEPS bodybooth_vision bodybooth_synth)
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
+          appliance/pipeline/imaging_test.cpp
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 

@@ -108,6 +108,10 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("refine_passes", seg.refine_passes);
     s.get("gap_coverage", seg.gap_coverage);
     s.get("gap_contrast", seg.gap_contrast);
+    s.get("light_compensate", seg.light_drift.compensate);
+    s.get("light_tolerance", seg.light_drift.agreement_tolerance);
+    s.get("light_max_change", seg.light_drift.max_gain_change);
+    s.get("light_min_agreement", seg.light_drift.min_agreement);
   });
   vision::SilhouetteOptions& sil = c.session.pipeline.silhouette;
   root.section("silhouette", [&](config::Section& s) {

@@ -142,6 +142,8 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     const auto model = vision::BackgroundModel::fromPlate(plate, segmentation);
     vision::SilhouetteResult sil =
         vision::silhouetteOfFrame(model, image, segmentation, options.silhouette);
+    const cv::Vec3f& gain = sil.light.gain;
+    record.light_drift = scan::LightDrift{{gain[2], gain[1], gain[0]}, sil.light.agreement};
     if (v == ViewId::Side && sil.silhouette) {
       sil.silhouette->cut_row.reset();  // the side camera sees no gap between the legs
     }

@@ -1,5 +1,5 @@
 set(bodybooth_vision_sources
-    segmentation.cpp plate_kernel.cpp silhouette.cpp chain_code.cpp corners.cpp skeleton.cpp
+    segmentation.cpp plate_kernel.cpp light_drift.cpp silhouette.cpp chain_code.cpp corners.cpp skeleton.cpp
     joints.cpp overlay.cpp tracking.cpp)
 # The plate segmentation kernel by hand for AVX2 and AVX-512, each file built for its
 # instruction set and picked at run time (plate_kernel.cpp); elsewhere the portable loop.

@@ -145,6 +145,11 @@ void SegmentationOptions::check() const {
   if (!(gap_contrast >= 1.f && gap_contrast < 442.f)) {
     fail("gap_contrast must be in [1, 442), got " + std::to_string(gap_contrast));
   }
+  try {
+    light_drift.check();
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
 }
 
 BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
@@ -156,7 +161,7 @@ BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
   const int step = std::max(options.coarse_step_px, 1);
   cv::resize(model.raw_, model.coarse_,
              {std::max(1, model.raw_.cols / step), std::max(1, model.raw_.rows / step)}, 0, 0,
-             cv::INTER_LINEAR);
+             cv::INTER_AREA);
   model.booth_ = medianColour(model.raw_);
   return model;
 }
@@ -317,10 +322,12 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
   if (model.statistical() || step <= 1) {
     return whole;
   }
-  // Bilinear sampling averages 2×2 pixels, which tames the noise; the plate's coarse copy is
-  // made once, the same way.
+  // Each coarse pixel is the mean of its step × step block, which averages the sensor's noise
+  // down by the step (bilinear sampling took 2 × 2 pixels: with 3 DN of noise, the speckle in
+  // a soft shadow on the curtain closed into a region larger than the person). The plate's
+  // coarse copy is made once, the same way.
   cv::Mat coarse;
-  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_LINEAR);
+  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
   cv::Mat coarse_mask(coarse.size(), CV_8UC1);
   const detail::PlateThresholds thresholds = plateThresholds(model, options);
   for (int y = 0; y < coarse.rows; ++y) {

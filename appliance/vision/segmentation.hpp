@@ -22,6 +22,8 @@
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
+#include "appliance/vision/light_drift.hpp"
+
 namespace bodybooth::vision {
 
 struct SegmentationOptions {
@@ -60,6 +62,9 @@ struct SegmentationOptions {
   // upper and the shadow beside the heel reach about twice that. 0 = off.
   float contact_shadow_height = 0.08f;  // fraction of the subject's height (0–0.5)
   float contact_shadow_margin = 8.0f;   // DN, as chroma_threshold in the plate form
+  // The light's drift since the plate, measured on the booth and taken out of each frame
+  // (silhouetteOfFrame); beyond what it can take out, the plate must be taken again.
+  LightDriftOptions light_drift;
   int coarse_step_px = 4;     // findSubjectRegion: the coarse pass samples every step-th px
   int region_margin_px = 24;  // findSubjectRegion: margin around the coarse subject (px)
   // Throws std::invalid_argument naming the first bad field.
@@ -80,7 +85,7 @@ class BackgroundModel {
   const cv::Mat& raw() const { return raw_; }              // mean colour, 8-bit BGR, unfiltered
   const cv::Mat& filtered() const { return filtered_; }    // the same, pre-filtered
   const cv::Vec3f& boothColour() const { return booth_; }  // unit vector, BGR
-  // Plate model only (else empty): raw() resampled bilinearly at 1 / coarse_step_px.
+  // Plate model only (else empty): raw() averaged over coarse_step_px² blocks.
   const cv::Mat& coarse() const { return coarse_; }
   // Statistical model only (else empty): per pixel μ_c (3), 1/σ_c (3), 1/b_i and a pad,
   // interleaved as CV_32FC(8).

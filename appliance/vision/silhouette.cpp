@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -60,6 +61,38 @@ std::vector<std::pair<int, int>> splitSubject(const cv::Mat& raw, const Silhouet
     return {};
   }
   return pieces;
+}
+
+// The light's drift of a frame against the model's plate, on both at the coarse pass's scale
+// (block means, as findSubjectRegion takes them).
+LightDrift lightDriftOf(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                        const SegmentationOptions& o) {
+  cv::Mat plate = model.coarse();
+  if (plate.empty()) {
+    const int step = std::max(o.coarse_step_px, 1);
+    cv::resize(model.raw(), plate,
+               {std::max(1, frame_bgr.cols / step), std::max(1, frame_bgr.rows / step)}, 0, 0,
+               cv::INTER_AREA);
+  }
+  cv::Mat frame;
+  cv::resize(frame_bgr, frame, plate.size(), 0, 0, cv::INTER_AREA);
+  return estimateLightDrift(plate, frame, o.light_drift);
+}
+
+std::string percent(double fraction) {
+  char text[16];
+  std::snprintf(text, sizeof(text), "%+.0f %%", 100.0 * fraction);
+  return text;
+}
+
+std::string lightChanged(const LightDrift& d) {
+  const cv::Vec3d gain = d.gain;
+  const std::string gains = "red " + percent(gain[2] - 1.0) + ", green " + percent(gain[1] - 1.0) +
+                            ", blue " + percent(gain[0] - 1.0);
+  return "the light changed since the empty-booth image (" + gains + "; " +
+         std::to_string(static_cast<int>(std::lround(100.0 * d.agreement))) +
+         " % of the booth agrees with that): retake it (refresh the background plates with the "
+         "booth empty)";
 }
 
 }  // namespace
@@ -330,9 +363,17 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
   keepLargestRegionFilled(inside);
 }
 
-SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
+SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& original_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options) {
+  SilhouetteResult drifted;
+  drifted.light = lightDriftOf(model, original_bgr, segmentation);
+  if (!drifted.light.compensable && segmentation.light_drift.compensate) {
+    drifted.failure = StepFailure{"segmentation", lightChanged(drifted.light)};
+    return drifted;
+  }
+  const cv::Mat frame_bgr =
+      compensateLightDrift(original_bgr, drifted.light, segmentation.light_drift);
   double coarse_changed = 0;  // over the whole image, from the coarse pass
   const cv::Rect region = findSubjectRegion(model, frame_bgr, segmentation, &coarse_changed);
   cv::Mat raw;
@@ -356,6 +397,7 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
           "(ask for clothing unlike the curtain)";
     }
   }
+  result.light = drifted.light;
   return result;
 }
 

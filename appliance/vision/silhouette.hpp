@@ -57,6 +57,7 @@ struct SilhouetteResult {
   std::optional<Silhouette> silhouette;
   std::optional<StepFailure> failure;
   bool too_small = false;  // failed as too small or too short for a person
+  LightDrift light;        // silhouetteOfFrame: the light's drift since the plate
 };
 // `changed_fraction`: how much of the image differed from the plate before the clean-up
 // (more than max_area_fraction is no subject; 0 = unknown, the largest region decides).
@@ -76,9 +77,11 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
                       const SegmentationOptions& options, cv::Mat& mask,
                       const cv::Rect& region = {});
 
-// The whole way from a frame to its silhouette, as the pipeline runs it: the subject's region
-// (findSubjectRegion), segmentation and clean-up inside it, refineSilhouette, then
-// extractSilhouette. A subject too small for a person that lies in pieces across the frame is
+// The whole way from a frame to its silhouette, as the pipeline runs it: the light's drift
+// since the plate measured on the booth and taken out of the frame (a drift beyond
+// SegmentationOptions::light_drift fails as a changed light, with no silhouette), the
+// subject's region (findSubjectRegion), segmentation and clean-up inside it,
+// refineSilhouette, then extractSilhouette. A subject too small for a person that lies in pieces across the frame is
 // reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,

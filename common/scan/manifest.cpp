@@ -79,6 +79,29 @@ class Reader {
     return name;
   }
 
+  LightDrift lightDrift(const json& value, const std::string& where) const {
+    if (!value.is_object()) {
+      fail(where, "expected an object with 'gain_rgb' and 'agreement'");
+    }
+    const json& gain = member(value, where, "gain_rgb");
+    if (!gain.is_array() || gain.size() != 3) {
+      fail(where + ".gain_rgb", "expected [red, green, blue]");
+    }
+    LightDrift d;
+    for (int c = 0; c < 3; ++c) {
+      const std::string at = where + ".gain_rgb[" + std::to_string(c) + "]";
+      d.gain_rgb[c] = number(gain[c], at);
+      if (!(d.gain_rgb[c] > 0)) {
+        fail(at, "a gain must be positive");
+      }
+    }
+    d.agreement = number(member(value, where, "agreement"), where + ".agreement");
+    if (!(d.agreement >= 0 && d.agreement <= 1)) {
+      fail(where + ".agreement", "must be in [0, 1]");
+    }
+    return d;
+  }
+
   View view(const json& value, const std::string& where) const {
     if (!value.is_object()) {
       fail(where, "expected an object");
@@ -124,6 +147,9 @@ class Reader {
         v.quality.push_back(string((*it)[i], where + ".quality[" + std::to_string(i) + "]"));
       }
     }
+    if (const auto it = value.find("light_drift"); it != value.end() && !it->is_null()) {
+      v.light_drift = lightDrift(*it, where + ".light_drift");
+    }
     if (const auto it = value.find("error"); it != value.end() && !it->is_null()) {
       v.error = stepError(*it, where + ".error");
     }
@@ -151,6 +177,10 @@ json viewToJson(const View& v) {
   j["joints"] = joints;
   j["cut_row"] = v.cut_row ? json(*v.cut_row) : json(nullptr);
   j["quality"] = v.quality;
+  if (v.light_drift) {
+    const Eigen::Vector3d& g = v.light_drift->gain_rgb;
+    j["light_drift"] = {{"gain_rgb", {g[0], g[1], g[2]}}, {"agreement", v.light_drift->agreement}};
+  }
   j["error"] = v.error ? json{{"step", v.error->step}, {"reason", v.error->reason}} : json(nullptr);
   return j;
 }

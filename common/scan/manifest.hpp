@@ -39,6 +39,15 @@ struct StepError {
   bool operator==(const StepError&) const = default;
 };
 
+// How the booth's light differed from the empty-booth plate when the view was taken: per
+// colour channel the gain of the shot over the plate, measured on the booth's curtain and
+// floor, and the fraction of them that agreed with it. The segmentation took the gains out.
+struct LightDrift {
+  Eigen::Vector3d gain_rgb = Eigen::Vector3d::Ones();
+  double agreement = 1;  // 0–1
+  bool operator==(const LightDrift&) const = default;
+};
+
 struct View {
   std::string camera;   // "front" | "side"
   ImageSize size;       // 0×0 only for a view that failed before its image was read
@@ -51,6 +60,7 @@ struct View {
   std::map<std::string, Eigen::Vector2d> joints;
   std::optional<double> cut_row;     // px; silhouette rows below it are not modelled
   std::vector<std::string> quality;  // quality flags, e.g. "cut_line_fixed_by_config"
+  std::optional<LightDrift> light_drift;  // unset: not measured (segmentation did not run)
   std::optional<StepError> error;
   bool operator==(const View&) const = default;
 };
