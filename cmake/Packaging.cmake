@@ -8,6 +8,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.yaml
         DESTINATION /etc/bodybooth COMPONENT appliance)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/bodybooth COMPONENT appliance)
+# The README links its pages as docs/…: they keep that place beside it.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs DESTINATION share/doc/bodybooth COMPONENT appliance)
 if(BODYBOOTH_BUILD_HOST)
   install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodybooth-host.service
           DESTINATION lib/systemd/system COMPONENT host)

@@ -7,7 +7,8 @@ function(bodybooth_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main GTest::gmock
                                         bodybooth_warnings)
   target_compile_definitions(${name} PRIVATE
-    BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
+    BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1"
+    BODYBOOTH_SECOND_PERSON_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s5")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -36,7 +37,7 @@ bodybooth_test(appliance_vision_test
   DEPS bodybooth_vision bodybooth_synth)
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
-          appliance/pipeline/imaging_test.cpp
+          appliance/pipeline/imaging_test.cpp appliance/pipeline/second_person_test.cpp
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 

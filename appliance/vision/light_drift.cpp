@@ -43,8 +43,7 @@ void LightDriftOptions::check() const {
           "in (0, 0.5]", agreement_tolerance);
   require(max_gain_change > 0.f && max_gain_change <= 1.f, "max_gain_change", "in (0, 1]",
           max_gain_change);
-  require(min_agreement > 0.f && min_agreement <= 1.f, "min_agreement", "in (0, 1]",
-          min_agreement);
+  require(min_agreement > 0.f && min_agreement <= 1.f, "min_agreement", "in (0, 1]", min_agreement);
   require(ignore_below >= 0.f && ignore_below < max_gain_change, "ignore_below",
           "in [0, max_gain_change)", ignore_below);
 }
@@ -61,12 +60,15 @@ LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr
   if (plate_bgr.type() != CV_8UC3 || frame_bgr.type() != CV_8UC3 ||
       plate_bgr.size() != frame_bgr.size())
     throw std::invalid_argument("light drift: plate and frame must be 8-bit BGR of one size");
+  // Some 20 000 samples spread over the frame are plenty for three gains.
+  const int step =
+      std::max(1, static_cast<int>(std::sqrt(static_cast<double>(plate_bgr.total()) / 20000.0)));
   std::vector<Sample> samples;
-  samples.reserve(plate_bgr.total());
-  for (int y = 0; y < plate_bgr.rows; ++y) {
+  samples.reserve(plate_bgr.total() / static_cast<size_t>(step * step) + 1);
+  for (int y = step / 2; y < plate_bgr.rows; y += step) {
     const auto* p = plate_bgr.ptr<cv::Vec3b>(y);
     const auto* f = frame_bgr.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < plate_bgr.cols; ++x) {
+    for (int x = step / 2; x < plate_bgr.cols; x += step) {
       bool usable = true;
       Sample s;
       for (int c = 0; c < 3; ++c) {

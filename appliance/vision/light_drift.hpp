@@ -22,8 +22,9 @@ struct LightDriftOptions {
   // changed and the plate must be taken again.
   float max_gain_change = 0.25f;
   float min_agreement = 0.5f;
-  // Gains closer than this to 1 leave the frame as it is (relative; within the noise).
-  float ignore_below = 0.003f;
+  // Gains closer than this to 1 leave the frame as it is (relative): 1 % of a curtain's
+  // 150 DN is far inside the chroma threshold.
+  float ignore_below = 0.01f;
   // Throws std::invalid_argument naming the first bad field.
   void check() const;
 };
@@ -36,9 +37,9 @@ struct LightDrift {
   double largestChange() const;   // max |gain − 1| over the channels
 };
 
-// The drift of `frame_bgr` against `plate_bgr` (8-bit BGR, same size). Every pixel is a
-// sample: pass the two at a coarse scale (as BackgroundModel::coarse()) so that it is cheap
-// and the sensor's noise is averaged down.
+// The drift of `frame_bgr` against `plate_bgr` (8-bit BGR, same size), from some 20 000
+// pixels spread over them: pass the two at a coarse scale (as BackgroundModel::coarse()) so
+// that the sensor's noise is averaged down.
 LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr,
                               const LightDriftOptions& options);
 

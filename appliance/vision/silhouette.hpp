@@ -81,8 +81,8 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
 // since the plate measured on the booth and taken out of the frame (a drift beyond
 // SegmentationOptions::light_drift fails as a changed light, with no silhouette), the
 // subject's region (findSubjectRegion), segmentation and clean-up inside it,
-// refineSilhouette, then extractSilhouette. A subject too small for a person that lies in pieces across the frame is
-// reported as split (clothing the colour of the curtain).
+// refineSilhouette, then extractSilhouette. A subject too small for a person that lies in pieces
+// across the frame is reported as split (clothing the colour of the curtain).
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options);

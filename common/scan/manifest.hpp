@@ -58,8 +58,8 @@ struct View {
   // top-left pixel). Names: H-Anim joints (skullbase, l_shoulder, …) and feature points
   // (head_top, l_armpit, l_fingertip, …); left/right are the subject's.
   std::map<std::string, Eigen::Vector2d> joints;
-  std::optional<double> cut_row;     // px; silhouette rows below it are not modelled
-  std::vector<std::string> quality;  // quality flags, e.g. "cut_line_fixed_by_config"
+  std::optional<double> cut_row;          // px; silhouette rows below it are not modelled
+  std::vector<std::string> quality;       // quality flags, e.g. "cut_line_fixed_by_config"
   std::optional<LightDrift> light_drift;  // unset: not measured (segmentation did not run)
   std::optional<StepError> error;
   bool operator==(const View&) const = default;

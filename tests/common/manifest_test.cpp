@@ -25,6 +25,7 @@ Manifest sampleManifest() {
   front.joints["head_top"] = {641.5, 354.0};
   front.cut_row = 638;
   front.quality = {"no_leg_gap"};
+  front.light_drift = LightDrift{{1.036, 0.996, 0.946}, 0.89};
   m.views[ViewId::Front] = front;
   View joint;
   joint.camera = "front";
@@ -106,6 +107,16 @@ TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
                      R"(", "views": {"front": {"camera": "front", "size": [1280, 960],
                      "mask": "../../etc/passwd"}}})",
                  "not a plain file name");
+  const std::string front = R"({"schema": "bodybooth.scan/1", "scan_id": ")" + id +
+                            R"(", "views": {"front": {"camera": "front", "size": [1280, 960], )";
+  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1], "agreement": 1}}}})",
+                 "views.front.light_drift.gain_rgb");
+  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 0, 1], "agreement": 1}}}})",
+                 "views.front.light_drift.gain_rgb[1]");
+  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1], "agreement": 1.5}}}})",
+                 "views.front.light_drift.agreement");
+  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1]}}}})",
+                 "views.front.light_drift");
 }
 
 // Randomised corruption: every mutation of a valid manifest is either read back or rejected

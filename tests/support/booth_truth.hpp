@@ -72,9 +72,7 @@ inline std::vector<JointError> jointErrors(const std::filesystem::path& booth,
     const std::string name(scan::viewName(view));
     auto add = [&](const char* ours, const nlohmann::json& t) {
       const auto it = joints.find(ours);
-      const double e = it == joints.end()
-                           ? 1e9
-                           : (it->second - Eigen::Vector2d(t[0], t[1])).norm();
+      const double e = it == joints.end() ? 1e9 : (it->second - Eigen::Vector2d(t[0], t[1])).norm();
       if (print)
         std::printf("joint %-9s %-12s %5.1f px\n", name.c_str(), ours, e);
       out.push_back({name, ours, e});

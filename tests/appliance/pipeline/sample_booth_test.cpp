@@ -15,6 +15,7 @@
 #include "appliance/vision/joints.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "tests/support/booth_truth.hpp"
 
 namespace bodybooth::pipeline {
 namespace {
@@ -23,10 +24,7 @@ using scan::ViewId;
 
 const fs::path kSample = BODYBOOTH_SAMPLE_DIR;
 
-nlohmann::json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
+using testing_support::readJson;
 
 class SampleBoothTest : public ::testing::Test {
  protected:
@@ -66,22 +64,13 @@ TEST_F(SampleBoothTest, EveryStepSucceeds) {
 }
 
 TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
-  const std::pair<ViewId, const char*> views[] = {{ViewId::Front, "tpose_front"},
-                                                  {ViewId::Side, "tpose_side"},
-                                                  {ViewId::Joint, "joint_front"},
-                                                  {ViewId::ArmsSide, "armsside_front"}};
-  for (const auto& [view, name] : views) {
-    const scan::View& record = manifest_->views.at(view);
-    const cv::Mat ours = scan::readMask(*out_, view, record);
-    const cv::Mat truth = cv::imread((kSample / "masks" / (std::string(name) + ".png")).string(),
-                                     cv::IMREAD_GRAYSCALE);
-    const double inter = cv::countNonZero(ours & truth);
-    const double uni = cv::countNonZero(ours | truth);
-    const double iou = inter / uni;
+  for (const auto& [view, name] : testing_support::kTruthMasks) {
+    const double iou = testing_support::viewIoU(kSample, *out_, *manifest_, view, name);
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // The issue's target; measured 0.9815–0.9834 — see the README's accuracy table.
+    // The issue's target; measured 0.9817–0.9829 — see docs/accuracy.md.
     EXPECT_GE(iou, 0.98) << scan::viewName(view);
     // One region without holes: no speck or pinhole from the boundary refinement.
+    const cv::Mat ours = scan::readMask(*out_, view, manifest_->views.at(view));
     std::vector<std::vector<cv::Point>> contours;
     std::vector<cv::Vec4i> hierarchy;
     cv::findContours(ours, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
@@ -89,52 +78,21 @@ TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
   }
 }
 
-struct JointCheck {
-  const char* ours;
-  const char* truth;
-};
-
 TEST_F(SampleBoothTest, JointsLieNearTheProjectedGroundTruth) {
-  const JointCheck arm_joints[] = {
-      {"l_shoulder", "left_shoulder"},   {"r_shoulder", "right_shoulder"},
-      {"l_elbow", "left_elbow"},         {"r_elbow", "right_elbow"},
-      {"l_wrist", "left_wrist"},         {"r_wrist", "right_wrist"},
-      {"l_fingertip", "left_fingertip"}, {"r_fingertip", "right_fingertip"}};
-  const std::tuple<ViewId, const char*, const char*> views[] = {
-      {ViewId::Front, "gt_tpose.json", "front"},
-      {ViewId::Joint, "gt_joint.json", "front"},
-      {ViewId::ArmsSide, "gt_armsside.json", "front"}};
-  std::vector<double> errors;
-  for (const auto& [view, file, camera] : views) {
+  const auto errors = testing_support::jointErrors(kSample, *manifest_, true);
+  // The neck joint lies between the neck base and the skull base.
+  for (const auto& [view, file] : {std::pair{ViewId::Front, "gt_tpose.json"},
+                                   std::pair{ViewId::ArmsSide, "gt_armsside.json"}}) {
     const nlohmann::json gt = readJson(kSample / file);
-    const auto& joints = manifest_->views.at(view).joints;
-    for (const JointCheck& j : arm_joints) {
-      ASSERT_TRUE(joints.contains(j.ours)) << scan::viewName(view) << " has no " << j.ours;
-      const auto& t = gt["joints_2d"][camera][j.truth];
-      const double e = (joints.at(j.ours) - Eigen::Vector2d(t[0], t[1])).norm();
-      std::printf("joint %-9s %-12s %5.1f px\n", std::string(scan::viewName(view)).c_str(), j.ours,
-                  e);
-      errors.push_back(e);
-    }
-    if (view != ViewId::Joint) {
-      const auto& t = gt["silhouette_2d"][camera]["head_top"];
-      const double e = (joints.at("head_top") - Eigen::Vector2d(t[0], t[1])).norm();
-      std::printf("joint %-9s %-12s %5.1f px\n", std::string(scan::viewName(view)).c_str(),
-                  "head_top", e);
-      errors.push_back(e);
-      // The neck joint lies between the neck base and the skull base.
-      const double y = joints.at("skullbase").y();
-      EXPECT_GE(y, gt["joints_2d"][camera]["neck_top"][1].get<double>());
-      EXPECT_LE(y, gt["joints_2d"][camera]["neck"][1].get<double>());
-    }
+    const double y = manifest_->views.at(view).joints.at("skullbase").y();
+    EXPECT_GE(y, gt["joints_2d"]["front"]["neck_top"][1].get<double>());
+    EXPECT_LE(y, gt["joints_2d"]["front"]["neck"][1].get<double>());
   }
-  std::sort(errors.begin(), errors.end());
-  const double median = errors[errors.size() / 2];
-  std::printf("joints: median %.1f px, max %.1f px over %zu joints\n", median, errors.back(),
-              errors.size());
-  // Targets (issue): every joint within 6 px, median ≤ 3 px. Measured: see the README.
+  const auto [median, max] = testing_support::medianAndMax(errors);
+  std::printf("joints: median %.1f px, max %.1f px over %zu joints\n", median, max, errors.size());
+  // Targets (issue): every joint within 6 px, median ≤ 3 px. Measured: see docs/accuracy.md.
   EXPECT_LE(median, 3.0);
-  EXPECT_LE(errors.back(), 6.0);
+  EXPECT_LE(max, 6.0);
 }
 
 TEST_F(SampleBoothTest, ArmLengthsFromTheJointViewMatchTheGroundTruth) {

@@ -64,7 +64,7 @@ TEST_P(SampleCalibrationTest, FindsIdentifiesAndCalibrates) {
   EXPECT_LE(c.rms_px, 0.5);
   EXPECT_LE(std::abs(f_error), 0.01);
   // One 0.5 m cube at 3.3 m couples focal length and distance: this is the bound that holds
-  // least easily (the front camera: 23 mm, see the README).
+  // least easily (the front camera: 23 mm, see docs/accuracy.md).
   EXPECT_LE(centre_error_mm, 25.0);
   EXPECT_EQ(c.residuals.size(), 24u);
   const auto json = nlohmann::json::parse(camerasJson({c}));
