@@ -61,8 +61,8 @@ LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr
       plate_bgr.size() != frame_bgr.size())
     throw std::invalid_argument("light drift: plate and frame must be 8-bit BGR of one size");
   // Some 20 000 samples spread over the frame are plenty for three gains.
-  const int step =
-      std::max(1, static_cast<int>(std::sqrt(static_cast<double>(plate_bgr.total()) / 20000.0)));
+  const int step = std::max(
+      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(plate_bgr.total()) / 20000.0))));
   std::vector<Sample> samples;
   samples.reserve(plate_bgr.total() / static_cast<size_t>(step * step) + 1);
   for (int y = step / 2; y < plate_bgr.rows; y += step) {
@@ -125,9 +125,14 @@ cv::Mat compensateLightDrift(const cv::Mat& frame_bgr, const LightDrift& drift,
                              const LightDriftOptions& options) {
   if (drift.largestChange() <= static_cast<double>(options.ignore_below))
     return frame_bgr;
-  const cv::Vec3d gain = drift.gain;
+  // A table per channel: one lookup a byte, where a multiply converts every byte to double.
+  cv::Mat table(1, 256, CV_8UC3);
+  for (int v = 0; v < 256; ++v) {
+    for (int c = 0; c < 3; ++c)
+      table.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<uint8_t>(v / drift.gain[c]);
+  }
   cv::Mat out;
-  cv::multiply(frame_bgr, cv::Scalar(1.0 / gain[0], 1.0 / gain[1], 1.0 / gain[2]), out);
+  cv::LUT(frame_bgr, table, out);
   return out;
 }
 

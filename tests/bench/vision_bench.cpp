@@ -141,6 +141,23 @@ void BM_Silhouette(benchmark::State& state) {
   }
 }
 
+// The light's drift (silhouetteOfFrame's first step): the shot and the plate at the coarse
+// pass's scale, the gains measured on the booth, and the shot divided by them (a warmer
+// light than the plate's, so that the division runs).
+void BM_LightDrift(benchmark::State& state) {
+  const Frames& f = frames(static_cast<int>(state.range(0)));
+  const SegmentationOptions so;
+  const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
+  cv::Mat warmer;
+  cv::multiply(f.tpose, cv::Scalar(0.95, 1.0, 1.04), warmer);
+  for (auto _ : state) {
+    cv::Mat coarse;
+    cv::resize(warmer, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
+    const LightDrift d = estimateLightDrift(model.coarse(), coarse, so.light_drift);
+    benchmark::DoNotOptimize(compensateLightDrift(warmer, d, so.light_drift));
+  }
+}
+
 void BM_ChamferSkeleton(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
   const cv::Mat mask =
@@ -211,6 +228,7 @@ BENCHMARK(BM_PlateKernel)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Mog2)->Apply(sizes);
 BENCHMARK(BM_Silhouette)->Apply(sizes);
+BENCHMARK(BM_LightDrift)->Apply(sizes);
 BENCHMARK(BM_ChamferSkeleton)->Apply(sizes);
 BENCHMARK(BM_CvDistanceTransformFullFrame)->Apply(sizes);
 BENCHMARK(BM_FrontViewPipeline)->Apply(sizes);

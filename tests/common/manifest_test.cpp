@@ -115,8 +115,7 @@ TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
                  "views.front.light_drift.gain_rgb[1]");
   expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1], "agreement": 1.5}}}})",
                  "views.front.light_drift.agreement");
-  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1]}}}})",
-                 "views.front.light_drift");
+  expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1]}}}})", "views.front.light_drift");
 }
 
 // Randomised corruption: every mutation of a valid manifest is either read back or rejected
