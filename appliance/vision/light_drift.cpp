@@ -60,9 +60,10 @@ LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr
   if (plate_bgr.type() != CV_8UC3 || frame_bgr.type() != CV_8UC3 ||
       plate_bgr.size() != frame_bgr.size())
     throw std::invalid_argument("light drift: plate and frame must be 8-bit BGR of one size");
-  // Some 20 000 samples spread over the frame are plenty for three gains.
+  // Some 5 000 samples spread over the frame are plenty for three gains (the noise of a gain
+  // is then 0.02 % for 1.5 % of noise a sample).
   const int step = std::max(
-      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(plate_bgr.total()) / 20000.0))));
+      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(plate_bgr.total()) / 5000.0))));
   std::vector<Sample> samples;
   samples.reserve(plate_bgr.total() / static_cast<size_t>(step * step) + 1);
   for (int y = step / 2; y < plate_bgr.rows; y += step) {
@@ -122,17 +123,28 @@ LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr
 }
 
 cv::Mat compensateLightDrift(const cv::Mat& frame_bgr, const LightDrift& drift,
-                             const LightDriftOptions& options) {
+                             const LightDriftOptions& options, const cv::Rect& region) {
   if (drift.largestChange() <= static_cast<double>(options.ignore_below))
     return frame_bgr;
-  // A table per channel: one lookup a byte, where a multiply converts every byte to double.
-  cv::Mat table(1, 256, CV_8UC3);
-  for (int v = 0; v < 256; ++v) {
-    for (int c = 0; c < 3; ++c)
-      table.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<uint8_t>(v / drift.gain[c]);
+  // A table per channel: one lookup a byte, where a multiply converts every byte to double
+  // (and OpenCV's LUT with a three-channel table is slower still).
+  std::array<std::array<uint8_t, 256>, 3> table;
+  for (int c = 0; c < 3; ++c) {
+    for (int v = 0; v < 256; ++v)
+      table[c][v] = cv::saturate_cast<uint8_t>(v / drift.gain[c]);
   }
-  cv::Mat out;
-  cv::LUT(frame_bgr, table, out);
+  const cv::Rect inside = region.empty() ? cv::Rect(cv::Point(0, 0), frame_bgr.size())
+                                         : region & cv::Rect(cv::Point(0, 0), frame_bgr.size());
+  cv::Mat out = region.empty() ? cv::Mat(frame_bgr.size(), CV_8UC3) : frame_bgr.clone();
+  for (int y = inside.y; y < inside.y + inside.height; ++y) {
+    const uint8_t* in = frame_bgr.ptr<uint8_t>(y) + 3 * inside.x;
+    uint8_t* o = out.ptr<uint8_t>(y) + 3 * inside.x;
+    for (int x = 0; x < inside.width; ++x, in += 3, o += 3) {
+      o[0] = table[0][in[0]];
+      o[1] = table[1][in[1]];
+      o[2] = table[2][in[2]];
+    }
+  }
   return out;
 }
 

@@ -37,15 +37,16 @@ struct LightDrift {
   double largestChange() const;   // max |gain − 1| over the channels
 };
 
-// The drift of `frame_bgr` against `plate_bgr` (8-bit BGR, same size), from some 20 000
+// The drift of `frame_bgr` against `plate_bgr` (8-bit BGR, same size), from some 5 000
 // pixels spread over them: pass the two at a coarse scale (as BackgroundModel::coarse()) so
 // that the sensor's noise is averaged down.
 LightDrift estimateLightDrift(const cv::Mat& plate_bgr, const cv::Mat& frame_bgr,
                               const LightDriftOptions& options);
 
-// `frame_bgr` with the drift taken out (each channel divided by its gain, saturated); the
-// frame itself, not a copy, when no gain is further than options.ignore_below from 1.
+// `frame_bgr` with the drift taken out (each channel divided by its gain, saturated), inside
+// `region` only when it is given (the rest copied as it is); the frame itself, not a copy,
+// when no gain is further than options.ignore_below from 1.
 cv::Mat compensateLightDrift(const cv::Mat& frame_bgr, const LightDrift& drift,
-                             const LightDriftOptions& options);
+                             const LightDriftOptions& options, const cv::Rect& region = {});
 
 }  // namespace bodybooth::vision

@@ -158,10 +158,7 @@ BackgroundModel BackgroundModel::fromPlate(const cv::Mat& plate_bgr,
   BackgroundModel model;
   model.raw_ = plate_bgr.clone();
   model.filtered_ = prefilter(model.raw_, options.prefilter_px).clone();
-  const int step = std::max(options.coarse_step_px, 1);
-  cv::resize(model.raw_, model.coarse_,
-             {std::max(1, model.raw_.cols / step), std::max(1, model.raw_.rows / step)}, 0, 0,
-             cv::INTER_AREA);
+  model.coarse_ = coarseFrame(model.raw_, options);
   model.booth_ = medianColour(model.raw_);
   return model;
 }
@@ -264,6 +261,8 @@ detail::PlateThresholds plateThresholds(const BackgroundModel& model,
   return t;
 }
 
+}  // namespace
+
 void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr) {
   requireBgr(frame_bgr, "frame");
   if (frame_bgr.size() != model.size()) {
@@ -273,7 +272,6 @@ void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr) {
                                 std::to_string(model.size().height));
   }
 }
-}  // namespace
 
 const char* plateKernelName() {
   return detail::plateKernels().front().name;
@@ -314,20 +312,51 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
   }
 }
 
-cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                           const SegmentationOptions& options, double* changed_fraction) {
-  checkFrame(model, frame_bgr);
-  const cv::Rect whole(cv::Point(0, 0), frame_bgr.size());
-  const int step = options.coarse_step_px;
-  if (model.statistical() || step <= 1) {
-    return whole;
-  }
+cv::Mat coarseFrame(const cv::Mat& frame_bgr, const SegmentationOptions& options) {
   // Each coarse pixel is the mean of its step × step block, which averages the sensor's noise
   // down by the step (bilinear sampling took 2 × 2 pixels: with 3 DN of noise, the speckle in
   // a soft shadow on the curtain closed into a region larger than the person). The plate's
   // coarse copy is made once, the same way.
-  cv::Mat coarse;
-  cv::resize(frame_bgr, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
+  const int step = std::max(options.coarse_step_px, 1);
+  const cv::Size size(std::max(1, frame_bgr.cols / step), std::max(1, frame_bgr.rows / step));
+  // A power of two in halvings: OpenCV's 2 × 2 means are three times as fast as one 4 × 4
+  // (0.55 against 1.8 ms at 1920 × 1080), and the same to within a rounding.
+  cv::Mat coarse = frame_bgr;
+  int left = step;
+  while (left > 1 && left % 2 == 0 && coarse.cols / 2 >= size.width &&
+         coarse.rows / 2 >= size.height) {
+    cv::Mat half;
+    cv::resize(coarse, half, {coarse.cols / 2, coarse.rows / 2}, 0, 0, cv::INTER_AREA);
+    coarse = half;
+    left /= 2;
+  }
+  if (coarse.size() != size || coarse.data == frame_bgr.data) {
+    cv::Mat exact;
+    cv::resize(coarse, exact, size, 0, 0, cv::INTER_AREA);
+    coarse = exact;
+  }
+  return coarse;
+}
+
+cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
+                           const SegmentationOptions& options, double* changed_fraction) {
+  checkFrame(model, frame_bgr);
+  if (model.statistical() || options.coarse_step_px <= 1) {
+    return cv::Rect(cv::Point(0, 0), frame_bgr.size());
+  }
+  return findSubjectRegionFromCoarse(model, coarseFrame(frame_bgr, options), frame_bgr.size(),
+                                     options, changed_fraction);
+}
+
+cv::Rect findSubjectRegionFromCoarse(const BackgroundModel& model, const cv::Mat& coarse,
+                                     cv::Size frame_size, const SegmentationOptions& options,
+                                     double* changed_fraction) {
+  const cv::Rect whole(cv::Point(0, 0), frame_size);
+  if (model.statistical() || options.coarse_step_px <= 1) {
+    return whole;
+  }
+  if (coarse.size() != model.coarse().size() || coarse.type() != CV_8UC3)
+    throw std::invalid_argument("the coarse frame is not the shape of the plate's coarse copy");
   cv::Mat coarse_mask(coarse.size(), CV_8UC1);
   const detail::PlateThresholds thresholds = plateThresholds(model, options);
   for (int y = 0; y < coarse.rows; ++y) {
@@ -348,8 +377,8 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
     return {};
   }
   const cv::Rect box = cv::boundingRect(outline);
-  const double sx = static_cast<double>(frame_bgr.cols) / coarse.cols;
-  const double sy = static_cast<double>(frame_bgr.rows) / coarse.rows;
+  const double sx = static_cast<double>(frame_size.width) / coarse.cols;
+  const double sy = static_cast<double>(frame_size.height) / coarse.rows;
   const int m = options.region_margin_px;
   const int x0 = static_cast<int>(box.x * sx) - m;
   const int y0 = static_cast<int>(box.y * sy) - m;

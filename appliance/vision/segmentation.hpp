@@ -108,6 +108,10 @@ struct Distortion {
 Distortion distortion(const cv::Vec3b& observed, const cv::Vec3b& expected,
                       const cv::Vec3f& booth_unit);
 
+// Throws std::invalid_argument, saying what it is, unless `frame_bgr` is an 8-bit BGR image
+// of the model's size.
+void checkFrame(const BackgroundModel& model, const cv::Mat& frame_bgr);
+
 // Classifies every pixel of `frame_bgr` (same size as the model) into `mask` (CV_8U, 255 =
 // subject). Only the thresholded distortions; no morphology. `mask` is (re)allocated.
 void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
@@ -123,6 +127,14 @@ void segment(const BackgroundModel& model, const cv::Mat& frame_bgr,
 // the coarse image that differs from the plate.
 cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bgr,
                            const SegmentationOptions& options, double* changed_fraction = nullptr);
+// The frame at the coarse pass's scale, as findSubjectRegion takes it: the mean of each
+// coarse_step_px² block (of the same size as the plate model's coarse()).
+cv::Mat coarseFrame(const cv::Mat& frame_bgr, const SegmentationOptions& options);
+// findSubjectRegion from the coarse frame already made (plate model only), for a frame of
+// `frame_size`.
+cv::Rect findSubjectRegionFromCoarse(const BackgroundModel& model, const cv::Mat& coarse_bgr,
+                                     cv::Size frame_size, const SegmentationOptions& options,
+                                     double* changed_fraction = nullptr);
 
 // The plate kernel segment() runs on this CPU: "avx512", "avx2" or "portable" (for logs).
 const char* plateKernelName();

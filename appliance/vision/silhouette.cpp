@@ -63,20 +63,10 @@ std::vector<std::pair<int, int>> splitSubject(const cv::Mat& raw, const Silhouet
   return pieces;
 }
 
-// The light's drift of a frame against the model's plate, on both at the coarse pass's scale
-// (block means, as findSubjectRegion takes them).
-LightDrift lightDriftOf(const BackgroundModel& model, const cv::Mat& frame_bgr,
-                        const SegmentationOptions& o) {
-  cv::Mat plate = model.coarse();
-  if (plate.empty()) {
-    const int step = std::max(o.coarse_step_px, 1);
-    cv::resize(model.raw(), plate,
-               {std::max(1, frame_bgr.cols / step), std::max(1, frame_bgr.rows / step)}, 0, 0,
-               cv::INTER_AREA);
-  }
-  cv::Mat frame;
-  cv::resize(frame_bgr, frame, plate.size(), 0, 0, cv::INTER_AREA);
-  return estimateLightDrift(plate, frame, o.light_drift);
+// The model's plate at the coarse pass's scale: its coarse copy, or made so for a
+// statistical model (which has none).
+cv::Mat coarsePlate(const BackgroundModel& model, const SegmentationOptions& o) {
+  return model.coarse().empty() ? coarseFrame(model.raw(), o) : model.coarse();
 }
 
 std::string percent(double fraction) {
@@ -366,16 +356,24 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& original_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options) {
+  // The light's drift, on the frame and the plate at the coarse pass's scale; the coarse
+  // frame, with the drift taken out, then finds the subject's region, and only that region of
+  // the frame needs it taken out.
   SilhouetteResult drifted;
-  drifted.light = lightDriftOf(model, original_bgr, segmentation);
-  if (!drifted.light.compensable && segmentation.light_drift.compensate) {
+  checkFrame(model, original_bgr);
+  cv::Mat coarse = coarseFrame(original_bgr, segmentation);
+  const LightDriftOptions& light = segmentation.light_drift;
+  drifted.light = estimateLightDrift(coarsePlate(model, segmentation), coarse, light);
+  if (!drifted.light.compensable && light.compensate) {
     drifted.failure = StepFailure{"segmentation", lightChanged(drifted.light)};
     return drifted;
   }
-  const cv::Mat frame_bgr =
-      compensateLightDrift(original_bgr, drifted.light, segmentation.light_drift);
+  const LightDrift taken_out = light.compensate ? drifted.light : LightDrift{};
+  coarse = compensateLightDrift(coarse, taken_out, light);
   double coarse_changed = 0;  // over the whole image, from the coarse pass
-  const cv::Rect region = findSubjectRegion(model, frame_bgr, segmentation, &coarse_changed);
+  const cv::Rect region = findSubjectRegionFromCoarse(model, coarse, original_bgr.size(),
+                                                      segmentation, &coarse_changed);
+  const cv::Mat frame_bgr = compensateLightDrift(original_bgr, taken_out, light, region);
   cv::Mat raw;
   segment(model, frame_bgr, segmentation, raw, region);
   const double changed = std::max(coarse_changed, static_cast<double>(cv::countNonZero(raw)) /
@@ -385,7 +383,7 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
   SilhouetteResult result = extractSilhouette(cleaned, options, changed);
   if (result.too_small) {
     // Is the subject in pieces? Look at the whole frame, not only the largest piece's region.
-    segment(model, frame_bgr, segmentation, raw);
+    segment(model, compensateLightDrift(original_bgr, taken_out, light), segmentation, raw);
     const auto pieces = splitSubject(raw, options);
     if (!pieces.empty()) {
       std::string rows;

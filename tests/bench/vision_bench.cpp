@@ -141,20 +141,21 @@ void BM_Silhouette(benchmark::State& state) {
   }
 }
 
-// The light's drift (silhouetteOfFrame's first step): the shot and the plate at the coarse
-// pass's scale, the gains measured on the booth, and the shot divided by them (a warmer
-// light than the plate's, so that the division runs).
+// What the light's drift adds to silhouetteOfFrame: the gains measured on the frame and the
+// plate at the coarse pass's scale, then taken out of the coarse frame and of the subject's
+// region (a warmer light than the plate's, so that the division runs).
 void BM_LightDrift(benchmark::State& state) {
   const Frames& f = frames(static_cast<int>(state.range(0)));
   const SegmentationOptions so;
   const BackgroundModel model = BackgroundModel::fromPlate(f.plate, so);
   cv::Mat warmer;
   cv::multiply(f.tpose, cv::Scalar(0.95, 1.0, 1.04), warmer);
+  const cv::Mat coarse = coarseFrame(warmer, so);
+  const cv::Rect region = findSubjectRegion(model, f.tpose, so);
   for (auto _ : state) {
-    cv::Mat coarse;
-    cv::resize(warmer, coarse, model.coarse().size(), 0, 0, cv::INTER_AREA);
     const LightDrift d = estimateLightDrift(model.coarse(), coarse, so.light_drift);
-    benchmark::DoNotOptimize(compensateLightDrift(warmer, d, so.light_drift));
+    benchmark::DoNotOptimize(compensateLightDrift(coarse, d, so.light_drift));
+    benchmark::DoNotOptimize(compensateLightDrift(warmer, d, so.light_drift, region));
   }
 }
 

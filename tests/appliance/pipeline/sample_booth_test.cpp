@@ -67,7 +67,7 @@ TEST_F(SampleBoothTest, SilhouettesMatchTheExactMasks) {
   for (const auto& [view, name] : testing_support::kTruthMasks) {
     const double iou = testing_support::viewIoU(kSample, *out_, *manifest_, view, name);
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // The target; measured 0.9817–0.9829 — see docs/accuracy.md.
+    // The target; measured 0.9815–0.9834 — see docs/accuracy.md.
     EXPECT_GE(iou, 0.98) << scan::viewName(view);
     // One region without holes: no speck or pinhole from the boundary refinement.
     const cv::Mat ours = scan::readMask(*out_, view, manifest_->views.at(view));

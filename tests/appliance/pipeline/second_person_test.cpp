@@ -30,13 +30,13 @@ TEST(SecondPersonTest, SilhouettesAndJoints) {
   for (const auto& [view, name] : testing_support::kTruthMasks) {
     const double iou = testing_support::viewIoU(kPerson, out, m, view, name);
     std::printf("silhouette IoU %-9s %.4f\n", std::string(scan::viewName(view)).c_str(), iou);
-    // Target 0.98; measured 0.9812–0.9824, the side view 0.9788.
+    // Target 0.98; measured 0.9810–0.9827, the side view 0.9788.
     EXPECT_GE(iou, view == scan::ViewId::Side ? 0.978 : 0.98) << name;
   }
   const auto joints = testing_support::jointErrors(kPerson, m, true);
   const auto [median, max] = testing_support::medianAndMax(joints);
   std::printf("joints: median %.1f px, max %.1f px over %zu joints\n", median, max, joints.size());
-  // Targets: median ≤ 3 px, max ≤ 6 px. Measured median 2.2 px, max 9.0 px: every view's
+  // Targets: median ≤ 3 px, max ≤ 6 px. Measured median 2.8 px, max 9.0 px: every view's
   // shoulders 8–9 px out, since they are placed above the armpit, which this person's fuller
   // chest moves out (the sample's sit 2.5–3.8 px in).
   EXPECT_LE(median, 3.0);
