@@ -73,6 +73,7 @@ silhouette:
   min_height_fraction: 0.25 # …and one shorter than this fraction of the image height
   cut_row: ~                # a fixed cut line (px); ~ = the top of the leg gap, per person…
   cut_fraction_without_gap: 0.52  # …or, with no gap (legs together, a skirt), this far up the body
+  max_off_spot: 0.1         # pose check: the legs this far (fraction of the body's height) off the spot (0 = off)
 joints:
   contour_t_arm: 0.035      # boundary corners: T_arm, T_d as fractions of the body height…
   contour_t_d: 0.008
@@ -81,6 +82,8 @@ joints:
   skeleton_t_arm: 0.03      # arm skeleton corners, the same
   skeleton_t_d: 0.01
   skeleton_t_angle_deg: 165
+  max_arm_tilt_deg: 25      # pose checks: T-pose upper arms within this of horizontal…
+  min_elbow_flexion_deg: 30 # …and the joint view's elbows bent at least this much
 keep_colour: true           # ship colour images for texture mapping (false: silhouettes only)
 
 # The link to the host server (TLS with certificates from `bodybooth-certs`). Without this
@@ -98,7 +101,10 @@ keep_colour: true           # ship colour images for texture mapping (false: sil
 #   backoff_max_ms: 30000        # …doubling up to this
 #   drain_ms: 30000              # with exit_after_scans: wait this long for delivery
 
-# A shell command per step to prompt the subject (audio, a display); "" = LEDs only.
+# A shell command per step to prompt the subject (audio, a display); "" = LEDs only. It finds
+# the step in $BODYBOOTH_PROMPT_STEP and, when the step is taken again, what went wrong in
+# $BODYBOOTH_PROMPT_REASON (e.g. "the left upper arm is 31° below horizontal (stretch both arms
+# out horizontally)"; empty the first time).
 prompts:
   tpose: ""
   joint: ""

@@ -67,8 +67,12 @@ class ScriptedLines : public Lines {
 
 class RecordingPrompter : public Prompter {
  public:
-  void prompt(const std::string& step) override { steps.push_back(step); }
+  void prompt(const std::string& step, const std::string& reason) override {
+    steps.push_back(step);
+    reasons.push_back(reason);
+  }
   std::vector<std::string> steps;
+  std::vector<std::string> reasons;  // one per prompt, "" for a first prompt
 };
 
 }  // namespace bodybooth::booth

@@ -59,10 +59,13 @@ class Lines {
 };
 
 // What to tell the subject: run the configured prompt command of a step (audio, display).
+// `reason` is empty the first time a step is prompted; when it is prompted again, it is what
+// went wrong the last time ("the left upper arm is 31° below horizontal (stretch both arms
+// out horizontally)"), for the subject to hear or read.
 class Prompter {
  public:
   virtual ~Prompter() = default;
-  virtual void prompt(const std::string& step) = 0;
+  virtual void prompt(const std::string& step, const std::string& reason) = 0;
 };
 
 // Debounces raw button edges: an edge counts once the line has held its new level for

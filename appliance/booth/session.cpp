@@ -156,12 +156,15 @@ ScanSession::Wait ScanSession::waitCancellable(Millis duration, SessionResult& r
   return Wait::Elapsed;
 }
 
-bool ScanSession::captureStep(ViewId step, SessionResult& result, std::string& error) {
+bool ScanSession::captureStep(ViewId step, const std::string& why, SessionResult& result,
+                              std::string& error) {
   const StepViews v = viewsOf(step);
   const std::string name = stepOf(step);
+  std::string reason = why;
   for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
     lines_.setLeds(LedPattern::Prompt);
-    prompter_.prompt(name);
+    prompter_.prompt(name, reason);
+    reason = "the camera did not take the picture: stay as you are";
     result.log.push_back(name + ": prompt" + (attempt > 0 ? " (again)" : ""));
     if (waitCancellable(config_.countdown, result) == Wait::Cancelled) {
       error = "cancelled";
@@ -259,13 +262,15 @@ SessionResult ScanSession::runScan(SessionResult result) {
 
   const ViewId steps[] = {ViewId::Front, ViewId::Joint, ViewId::ArmsSide};
   std::map<std::string, int> retries;
-  std::set<ViewId> todo(std::begin(steps), std::end(steps));
+  std::map<ViewId, std::string> todo;  // step → why it is taken (again)
+  for (ViewId step : steps)
+    todo[step] = "";
   scan::Manifest manifest;
   for (int round = 0;; ++round) {
     for (ViewId step : steps) {
       if (!todo.contains(step))
         continue;
-      if (!captureStep(step, result, error)) {
+      if (!captureStep(step, todo[step], result, error)) {
         if (error == "cancelled") {
           fs::remove_all(work);
           return finish(Outcome::Cancelled, "");
@@ -297,10 +302,10 @@ SessionResult ScanSession::runScan(SessionResult result) {
     const bool joint_failed = manifest.views[ViewId::Joint].error.has_value();
     for (const auto& [view, record] : manifest.views) {
       if (record.error && (!joint_failed || view == ViewId::Joint))
-        todo.insert(view == ViewId::Side ? ViewId::Front : view);
+        todo.emplace(view == ViewId::Side ? ViewId::Front : view, record.error->reason);
     }
     bool exhausted = false;
-    for (ViewId step : todo) {
+    for (const auto& [step, why] : todo) {
       if (++retries[stepOf(step)] > config_.max_retries)
         exhausted = true;
     }

@@ -76,7 +76,10 @@ class ScanSession {
  private:
   enum class Wait { Elapsed, Cancelled };
   Wait waitCancellable(Millis duration, SessionResult& result);
-  bool captureStep(scan::ViewId step, SessionResult& result, std::string& error);
+  // Prompts `step` (saying `why` when it is taken again) and captures it, retrying a failed
+  // capture; false with `error` when it still fails.
+  bool captureStep(scan::ViewId step, const std::string& why, SessionResult& result,
+                   std::string& error);
   std::filesystem::path spool(const std::filesystem::path& work, const std::string& scan_id);
 
   Cameras& cameras_;

@@ -127,6 +127,7 @@ void readVision(config::Section& root, DaemonConfig& c) {
       sil.fixed_cut_row = row;
     }
     s.get("cut_fraction_without_gap", sil.cut_fraction_without_gap);
+    s.get("max_off_spot", sil.max_off_spot);
   });
   vision::JointOptions& joints = c.session.pipeline.joints;
   root.section("joints", [&](config::Section& s) {
@@ -137,6 +138,8 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("skeleton_t_arm", joints.skeleton_t_arm);
     s.get("skeleton_t_d", joints.skeleton_t_d);
     s.get("skeleton_t_angle_deg", joints.skeleton_t_angle_deg);
+    s.get("max_arm_tilt_deg", joints.max_arm_tilt_deg);
+    s.get("min_elbow_flexion_deg", joints.min_elbow_flexion_deg);
   });
 }
 

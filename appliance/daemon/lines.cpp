@@ -1,7 +1,13 @@
 #include "appliance/daemon/lines.hpp"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdlib>
 #include <thread>
+#include <vector>
 
 #include "common/log/log.hpp"
 
@@ -47,13 +53,36 @@ void TimedScriptLines::setLeds(booth::LedPattern pattern) {
   BB_LOG(gpio, Debug) << "LEDs: pattern " << static_cast<int>(pattern);
 }
 
-void CommandPrompter::prompt(const std::string& step) {
+void CommandPrompter::prompt(const std::string& step, const std::string& reason) {
   const auto it = commands_.find(step);
   if (it == commands_.end() || it->second.empty())
     return;
-  const int rc = std::system(it->second.c_str());
-  if (rc != 0) {
-    BB_LOG(booth, Warning) << "prompt command for " << step << " exited with " << rc;
+  // The step and the reason reach the command in its environment, never in its text: a
+  // reason is not shell syntax.
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry(*e);
+    if (!entry.starts_with("BODYBOOTH_PROMPT_"))
+      env.push_back(entry);
+  }
+  env.push_back("BODYBOOTH_PROMPT_STEP=" + step);
+  env.push_back("BODYBOOTH_PROMPT_REASON=" + reason);
+  std::vector<char*> envp;
+  for (std::string& e : env)
+    envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::string shell = "/bin/sh", dash_c = "-c", command = it->second;
+  char* argv[] = {shell.data(), dash_c.data(), command.data(), nullptr};
+  pid_t pid = 0;
+  if (const int e = posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv, envp.data()); e != 0) {
+    BB_LOG(booth, Warning) << "prompt command for " << step << " did not start: errno " << e;
+    return;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    BB_LOG(booth, Warning) << "prompt command for " << step << " exited with status " << status;
   }
 }
 

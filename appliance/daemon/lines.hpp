@@ -29,13 +29,14 @@ class TimedScriptLines : public booth::Lines {
   const std::atomic<bool>& interrupt_;
 };
 
-// Runs the configured shell command of a step (audio, display); "" = none. A failing
-// command is logged, never fatal.
+// Runs the configured shell command of a step (audio, display); "" = none, with
+// BODYBOOTH_PROMPT_STEP and BODYBOOTH_PROMPT_REASON (empty for a first prompt) in its
+// environment. A failing command is logged, never fatal.
 class CommandPrompter : public booth::Prompter {
  public:
   explicit CommandPrompter(std::map<std::string, std::string> commands)
       : commands_(std::move(commands)) {}
-  void prompt(const std::string& step) override;
+  void prompt(const std::string& step, const std::string& reason) override;
 
  private:
   std::map<std::string, std::string> commands_;

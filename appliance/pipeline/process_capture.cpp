@@ -66,6 +66,28 @@ std::string utcNow() {
   return text;
 }
 
+// Is the person off the booth's spot (SilhouetteOptions::max_off_spot)? What to say if so.
+// The front camera sees the subject's left on the image right; the side camera sees the
+// subject's right side, facing the image right.
+std::optional<std::string> offTheSpot(const vision::Silhouette& s, ViewId v,
+                                      const PipelineOptions& options) {
+  const double limit = options.silhouette.max_off_spot * s.bbox.height;
+  const auto legs = vision::legsBandOf(s, options.joints);
+  if (limit <= 0 || !legs)
+    return std::nullopt;
+  const double off = legs->middle_x - 0.5 * (s.mask.cols - 1);
+  if (std::abs(off) <= limit)
+    return std::nullopt;
+  const bool side = v == ViewId::Side;
+  const char* where = side ? (off > 0 ? "in front of" : "behind")
+                           : (off > 0 ? "to the left of" : "to the right of");
+  const char* step = side ? (off > 0 ? "step back" : "step forward")
+                          : (off > 0 ? "step to your right" : "step to your left");
+  const long percent = std::lround(100.0 * std::abs(off) / s.bbox.height);
+  return "off the marked spot: the legs are " + std::to_string(percent) +
+         " % of the body's height " + where + " it (" + step + " onto it)";
+}
+
 struct ViewOutcome {
   std::optional<vision::Silhouette> silhouette;
   vision::ViewAnalysis analysis;
@@ -164,6 +186,10 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
       continue;
     }
     outcomes[v].silhouette = std::move(sil.silhouette);
+    if (const auto off = offTheSpot(*outcomes[v].silhouette, v, options)) {
+      fail(v, "pose check", *off);
+      outcomes[v].analysis.failure = vision::StepFailure{"pose check", *off};
+    }
     if (options.keep_colour) {
       record.colour = std::string(scan::viewName(v)) + "_colour.jpg";
       scan::writeJpeg(out_dir / record.colour, image);

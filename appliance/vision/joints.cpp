@@ -447,6 +447,9 @@ void JointOptions::check() const {
   positive(neck_search, "neck_search");
   positive(wrist_window, "wrist_window");
   positive(max_arm_tilt_deg, "max_arm_tilt_deg");
+  if (!(min_elbow_flexion_deg >= 0.0 && min_elbow_flexion_deg < 90.0))
+    throw std::invalid_argument("joint options: min_elbow_flexion_deg must be in [0, 90), got " +
+                                std::to_string(min_elbow_flexion_deg));
   positive(min_skeleton_px, "min_skeleton_px");
   positive(skeleton_gap, "skeleton_gap");
   positive(skeleton_suppression, "skeleton_suppression");
@@ -804,9 +807,9 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
     if (to_elbow < 0.25 * reach || to_elbow > 0.6 * reach ||
         elbow->point.y - wrist->point.y <
             std::sin(15.0 / kDeg) * norm(wrist->point - elbow->point)) {
-      out.failure = StepFailure{"arm corners", std::string("no elbow corner on the ") + side.name +
-                                                   " arm skeleton (zig-zag the arms: elbows down, "
-                                                   "forearms up, hands out)"};
+      out.failure = StepFailure{"pose check", std::string("the ") + side.name +
+                                                  " arm is not in the zig-zag (elbows down, "
+                                                  "forearms up, hands out)"};
       return out;
     }
     const cv::Point2d e1 = elbow->point;
@@ -861,6 +864,22 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
         if (const auto end = forearmEnd(mask, *fore, c, w, skeleton_corners.t_arm, o.wrist_flare))
           w = *end;
       }
+    }
+    const cv::Point2d upper_dir = c - s;
+    const cv::Point2d fore_dir = w - c;
+    const double flexion =
+        std::acos(
+            std::clamp(upper_dir.dot(fore_dir) / std::max(norm(upper_dir) * norm(fore_dir), 1e-9),
+                       -1.0, 1.0)) *
+        kDeg;
+    if (flexion < o.min_elbow_flexion_deg) {
+      out.failure = StepFailure{
+          "pose check", std::string("the ") + side.name + " elbow is bent " +
+                            std::to_string(static_cast<int>(std::lround(flexion))) +
+                            "°, the joint view needs " +
+                            std::to_string(static_cast<int>(std::lround(o.min_elbow_flexion_deg))) +
+                            "° or more (bend both elbows more: upper arms down, forearms up)"};
+      return out;
     }
     out.joints[key(side, "elbow_skeleton")] = e1;
     out.joints[key(side, "elbow")] = c;

@@ -53,7 +53,10 @@ struct JointOptions {
   // this (fraction of that width); beyond, the palm has flared.
   double wrist_flare = 0.1;
   double max_arm_tilt_deg = 25.0;  // T-pose check: upper arm within this of horizontal
-  double min_skeleton_px = 2.0;    // skeleton pixels lie at least this deep inside (px)
+  // Joint view check: each elbow bent by at least this (the pose asks for 65°; the lengths
+  // come from the bend, and a nearly straight arm's corners lie along it anywhere).
+  double min_elbow_flexion_deg = 30.0;
+  double min_skeleton_px = 2.0;  // skeleton pixels lie at least this deep inside (px)
   // The legs' band, the body's sideways reference for tracking: from this height above the
   // feet to this height (fractions of H). Below the knees (at about 0.28 H), which hanging
   // fingertips (at about 0.38 H) do not reach.

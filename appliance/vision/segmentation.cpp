@@ -350,7 +350,8 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
 
 cv::Rect findSubjectRegionFromCoarse(const BackgroundModel& model, const cv::Mat& coarse,
                                      cv::Size frame_size, const SegmentationOptions& options,
-                                     double* changed_fraction) {
+                                     double* changed_fraction,
+                                     std::vector<cv::Rect>* other_people) {
   const cv::Rect whole(cv::Point(0, 0), frame_size);
   if (model.statistical() || options.coarse_step_px <= 1) {
     return whole;
@@ -369,22 +370,61 @@ cv::Rect findSubjectRegionFromCoarse(const BackgroundModel& model, const cv::Mat
   // Join the body's parts (an arm thinned by the averaging), then keep the largest region.
   cv::morphologyEx(coarse_mask, coarse_mask, cv::MORPH_CLOSE,
                    cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-  const std::vector<cv::Point> outline = largestRegionOutline(coarse_mask);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(coarse_mask, labels, stats, centroids, 8, CV_32S);
+  auto area = [&](int i) { return stats.at<int>(i, cv::CC_STAT_AREA); };
+  auto boxOf = [&](int i) {
+    return cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                    stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+  };
+  int subject = 0;
+  for (int i = 1; i < n; ++i) {
+    if (subject == 0 || area(i) > area(subject))
+      subject = i;
+  }
   // Sensor noise leaves specks; a subject is far larger than any of them.
   constexpr double kMinSubjectFraction = 0.002;
-  if (outline.empty() ||
-      cv::contourArea(outline) < kMinSubjectFraction * static_cast<double>(coarse_mask.total())) {
+  if (subject == 0 ||
+      area(subject) < kMinSubjectFraction * static_cast<double>(coarse_mask.total())) {
     return {};
   }
-  const cv::Rect box = cv::boundingRect(outline);
   const double sx = static_cast<double>(frame_size.width) / coarse.cols;
   const double sy = static_cast<double>(frame_size.height) / coarse.rows;
   const int m = options.region_margin_px;
-  const int x0 = static_cast<int>(box.x * sx) - m;
-  const int y0 = static_cast<int>(box.y * sy) - m;
-  const int x1 = static_cast<int>(std::ceil((box.x + box.width) * sx)) + m;
-  const int y1 = static_cast<int>(std::ceil((box.y + box.height) * sy)) + m;
-  return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & whole;
+  auto frameBox = [&](const cv::Rect& box) {
+    const int x0 = static_cast<int>(box.x * sx) - m;
+    const int y0 = static_cast<int>(box.y * sy) - m;
+    const int x1 = static_cast<int>(std::ceil((box.x + box.width) * sx)) + m;
+    const int y1 = static_cast<int>(std::ceil((box.y + box.height) * sy)) + m;
+    return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & whole;
+  };
+  if (other_people) {
+    // Another person: a region at least half the subject's height with a quarter of its area,
+    // most of it unlike the booth by far more than the thresholds (darker than any shadow, or
+    // three times the chroma threshold). The subject's soft shadow on a curtain can be as
+    // large, but only just passes the thresholds.
+    other_people->clear();
+    const cv::Rect s = boxOf(subject);
+    for (int i = 1; i < n; ++i) {
+      const cv::Rect b = boxOf(i);
+      if (i == subject || 2 * b.height < s.height || 4 * area(i) < area(subject))
+        continue;
+      int strong = 0;
+      for (int y = b.y; y < b.y + b.height; ++y) {
+        for (int x = b.x; x < b.x + b.width; ++x) {
+          if (labels.at<int>(y, x) != i)
+            continue;
+          const Distortion d = distortion(coarse.at<cv::Vec3b>(y, x),
+                                          model.coarse().at<cv::Vec3b>(y, x), model.boothColour());
+          strong += d.alpha < options.alpha_low || d.alpha > options.alpha_high ||
+                    d.cd_booth > 3.f * options.chroma_threshold;
+        }
+      }
+      if (2 * strong >= area(i))
+        other_people->push_back(frameBox(b));
+    }
+  }
+  return frameBox(boxOf(subject));
 }
 
 namespace {

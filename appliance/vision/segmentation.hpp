@@ -131,10 +131,13 @@ cv::Rect findSubjectRegion(const BackgroundModel& model, const cv::Mat& frame_bg
 // coarse_step_px² block (of the same size as the plate model's coarse()).
 cv::Mat coarseFrame(const cv::Mat& frame_bgr, const SegmentationOptions& options);
 // findSubjectRegion from the coarse frame already made (plate model only), for a frame of
-// `frame_size`.
+// `frame_size`. `other_people`, when given, receives the boxes (with the margin) of the other
+// regions of a person's size (at least half the subject's height and a quarter of its area)
+// that are mostly far from the booth's colour (not a shadow on the curtain).
 cv::Rect findSubjectRegionFromCoarse(const BackgroundModel& model, const cv::Mat& coarse_bgr,
                                      cv::Size frame_size, const SegmentationOptions& options,
-                                     double* changed_fraction = nullptr);
+                                     double* changed_fraction = nullptr,
+                                     std::vector<cv::Rect>* other_people = nullptr);
 
 // The plate kernel segment() runs on this CPU: "avx512", "avx2" or "portable" (for logs).
 const char* plateKernelName();

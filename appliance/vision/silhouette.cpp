@@ -115,6 +115,9 @@ void SilhouetteOptions::check() const {
   if (!(cut_fraction_without_gap >= 0.3 && cut_fraction_without_gap <= 0.7)) {
     fail("cut_fraction_without_gap must be in [0.3, 0.7] (the hips lie there)");
   }
+  if (!(max_off_spot >= 0.0 && max_off_spot <= 0.5)) {
+    fail("max_off_spot must be in [0, 0.5] (0 = not checked), got " + std::to_string(max_off_spot));
+  }
 }
 
 std::vector<cv::Point> largestRegionOutline(const cv::Mat& mask, cv::Point offset) {
@@ -371,8 +374,9 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
   const LightDrift taken_out = light.compensate ? drifted.light : LightDrift{};
   coarse = compensateLightDrift(coarse, taken_out, light);
   double coarse_changed = 0;  // over the whole image, from the coarse pass
+  std::vector<cv::Rect> others;
   const cv::Rect region = findSubjectRegionFromCoarse(model, coarse, original_bgr.size(),
-                                                      segmentation, &coarse_changed);
+                                                      segmentation, &coarse_changed, &others);
   const cv::Mat frame_bgr = compensateLightDrift(original_bgr, taken_out, light, region);
   cv::Mat raw;
   segment(model, frame_bgr, segmentation, raw, region);
@@ -394,6 +398,13 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
           "), none a whole person: clothing the colour of the curtain splits the silhouette "
           "(ask for clothing unlike the curtain)";
     }
+  }
+  if (!result.failure && !others.empty()) {
+    const cv::Rect& other = others.front();
+    result.failure =
+        StepFailure{"pose check", "a second person is in view (columns " + std::to_string(other.x) +
+                                      "–" + std::to_string(other.x + other.width - 1) +
+                                      "): only the person being scanned may stand in the booth"};
   }
   result.light = drifted.light;
   return result;

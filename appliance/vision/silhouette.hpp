@@ -25,6 +25,11 @@ struct SilhouetteOptions {
   // subject's height above its lowest row. Surveys put the crotch at 0.45–0.49 of stature, so
   // the torso still ends above the legs for nearly everyone.
   double cut_fraction_without_gap = 0.52;
+  // The booth's cameras are aimed at its marked spot, so a person standing on it has their
+  // legs about the image's middle column. Legs further from it than this fraction of the
+  // silhouette's height (0.1: 17 cm for 1.7 m) fail the view as a pose check; 0 = not
+  // checked.
+  double max_off_spot = 0.1;
   void check() const;
 };
 
@@ -82,7 +87,9 @@ void refineSilhouette(const BackgroundModel& model, const cv::Mat& frame_bgr,
 // SegmentationOptions::light_drift fails as a changed light, with no silhouette), the
 // subject's region (findSubjectRegion), segmentation and clean-up inside it,
 // refineSilhouette, then extractSilhouette. A subject too small for a person that lies in pieces
-// across the frame is reported as split (clothing the colour of the curtain).
+// across the frame is reported as split (clothing the colour of the curtain); a second region
+// of a person's size fails the view as a pose check (a second person in view), with the
+// subject's silhouette kept.
 SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& frame_bgr,
                                    const SegmentationOptions& segmentation,
                                    const SilhouetteOptions& options);

@@ -149,12 +149,12 @@ TEST_F(BadInputTest, ArmsDownHasNoArmpits) {
   EXPECT_TRUE(hasError(m, "front view: armpits", "no armpit corner")) << scan::toJson(m);
 }
 
-TEST_F(BadInputTest, NoElbowCornerInAStraightArmedJointView) {
+TEST_F(BadInputTest, AStraightArmedJointViewFailsItsPoseCheck) {
   // A T-pose where the joint view should be: the arm skeletons are straight.
   fs::copy_file(image("tpose_front.jpg"), image("joint_front.jpg"),
                 fs::copy_options::overwrite_existing);
   const scan::Manifest m = run();
-  EXPECT_TRUE(hasError(m, "joint view: arm corners", "arm skeleton")) << scan::toJson(m);
+  EXPECT_TRUE(hasError(m, "joint view: pose check", "not in the zig-zag")) << scan::toJson(m);
 }
 
 // Randomised corrupt captures: truncated, garbage and resized files in random places never
