@@ -38,6 +38,7 @@ bodybooth_test(appliance_vision_test
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
           appliance/pipeline/imaging_test.cpp appliance/pipeline/second_person_test.cpp
+          appliance/pipeline/pose_check_test.cpp
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 
@@ -45,6 +46,7 @@ bodybooth_test(appliance_booth_test SOURCES appliance/booth/session_test.cpp
                DEPS bodybooth_booth)
 bodybooth_test(appliance_daemon_test
                SOURCES appliance/daemon/config_test.cpp appliance/daemon/tracking_test.cpp
+                       appliance/daemon/prompter_test.cpp
                DEPS bodybooth_daemon)
 target_compile_definitions(appliance_daemon_test PRIVATE
   BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")

@@ -164,7 +164,7 @@ bool ScanSession::captureStep(ViewId step, const std::string& why, SessionResult
   for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
     lines_.setLeds(LedPattern::Prompt);
     prompter_.prompt(name, reason);
-    reason = "the camera did not take the picture: stay as you are";
+    reason = "the picture did not come out: hold the pose, once more";
     result.log.push_back(name + ": prompt" + (attempt > 0 ? " (again)" : ""));
     if (waitCancellable(config_.countdown, result) == Wait::Cancelled) {
       error = "cancelled";

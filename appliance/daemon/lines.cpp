@@ -81,8 +81,12 @@ void CommandPrompter::prompt(const std::string& step, const std::string& reason)
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    BB_LOG(booth, Warning) << "prompt command for " << step << " exited with status " << status;
+  if (WIFSIGNALED(status)) {
+    BB_LOG(booth, Warning) << "prompt command for " << step << " ended by signal "
+                           << WTERMSIG(status);
+  } else if (WEXITSTATUS(status) != 0) {
+    BB_LOG(booth, Warning) << "prompt command for " << step << " exited with "
+                           << WEXITSTATUS(status);
   }
 }
 

@@ -142,6 +142,10 @@ TEST_F(SessionTest, AFailedPoseCheckRepromptsThatStep) {
   const SessionResult r = session.runOnce(10s);
   ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
   EXPECT_EQ(prompter.steps, (std::vector<std::string>{"tpose", "joint", "arms_side", "joint"}));
+  // The step taken again says why: what the joint view's check found.
+  ASSERT_EQ(prompter.reasons.size(), 4u);
+  EXPECT_EQ(prompter.reasons[0] + prompter.reasons[1] + prompter.reasons[2], "");
+  EXPECT_NE(prompter.reasons[3].find("zig-zag"), std::string::npos) << prompter.reasons[3];
   EXPECT_EQ(cams.remaining(), 0u);
 }
 

@@ -172,6 +172,38 @@ TEST(JointsTest, TheJointViewFindsTheElbowsOfFlatOrLowUpperArms) {
   }
 }
 
+// Elbows bent too little for the joint view (the pose asks for 65°): the arms are found, and
+// the view fails its pose check naming the elbow and what to do, rather than measuring arm
+// lengths from a bend the corners cannot place.
+TEST(JointsTest, TheJointViewAsksForMoreBentElbows) {
+  const synth::PinholeCamera camera = synth::frontCamera({1280, 960});
+  const cv::Mat plate = synth::renderPlate(camera, 1);
+  const synth::BodyShape shape = synth::randomShape(5);
+  const synth::Rendered tpose = synth::render(shape, synth::Pose::TPose, camera, plate, 2);
+  const SilhouetteResult front = extractSilhouette(tpose.mask, SilhouetteOptions{});
+  ASSERT_TRUE(front.silhouette) << front.failure->reason;
+  const ViewAnalysis shoulders = analyseTPose(*front.silhouette, JointOptions{});
+  ASSERT_FALSE(shoulders.failure) << shoulders.failure->reason;
+  synth::Pose pose = synth::Pose::JointView;
+  pose.upper_elevation_deg = -5.0;
+  pose.elbow_flexion_deg = 24.0;  // the forearms 19° above horizontal
+  const synth::Rendered r = synth::render(shape, pose, camera, plate, 3);
+  const SilhouetteResult s = extractSilhouette(r.mask, SilhouetteOptions{});
+  ASSERT_TRUE(s.silhouette) << s.failure->reason;
+  BodyParameters body;
+  const ViewAnalysis a = analyseJointView(*s.silhouette, &shoulders.joints, JointOptions{}, body);
+  ASSERT_TRUE(a.failure);
+  EXPECT_EQ(a.failure->step, "pose check") << a.failure->reason;
+  EXPECT_NE(a.failure->reason.find("elbow is bent"), std::string::npos) << a.failure->reason;
+  EXPECT_NE(a.failure->reason.find("bend both elbows more"), std::string::npos);
+  // The same pose passes when the check allows it.
+  JointOptions lenient;
+  lenient.min_elbow_flexion_deg = 10.0;
+  BodyParameters measured;
+  const ViewAnalysis b = analyseJointView(*s.silhouette, &shoulders.joints, lenient, measured);
+  EXPECT_FALSE(b.failure) << b.failure->step << ": " << b.failure->reason;
+}
+
 // Palms forward, the arm's centre lines run above its bones (the muscles bulge on the arm's
 // front): the arms-side view takes the bones from the front view and measures those offsets,
 // on people with centred and with eccentric arms. A front view's arm that is not in this
