@@ -362,16 +362,17 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
   // The light's drift, on the frame and the plate at the coarse pass's scale; the coarse
   // frame, with the drift taken out, then finds the subject's region, and only that region of
   // the frame needs it taken out.
-  SilhouetteResult drifted;
   checkFrame(model, original_bgr);
   cv::Mat coarse = coarseFrame(original_bgr, segmentation);
   const LightDriftOptions& light = segmentation.light_drift;
-  drifted.light = estimateLightDrift(coarsePlate(model, segmentation), coarse, light);
-  if (!drifted.light.compensable && light.compensate) {
-    drifted.failure = StepFailure{"segmentation", lightChanged(drifted.light)};
-    return drifted;
+  const LightDrift drift = estimateLightDrift(coarsePlate(model, segmentation), coarse, light);
+  if (!drift.compensable && light.compensate) {
+    SilhouetteResult changed_light;
+    changed_light.light = drift;
+    changed_light.failure = StepFailure{"segmentation", lightChanged(drift)};
+    return changed_light;
   }
-  const LightDrift taken_out = light.compensate ? drifted.light : LightDrift{};
+  const LightDrift taken_out = light.compensate ? drift : LightDrift{};
   coarse = compensateLightDrift(coarse, taken_out, light);
   double coarse_changed = 0;  // over the whole image, from the coarse pass
   std::vector<cv::Rect> others;
@@ -406,7 +407,7 @@ SilhouetteResult silhouetteOfFrame(const BackgroundModel& model, const cv::Mat& 
                                       "–" + std::to_string(other.x + other.width - 1) +
                                       "): only the person being scanned may stand in the booth"};
   }
-  result.light = drifted.light;
+  result.light = drift;
   return result;
 }
 
