@@ -38,7 +38,7 @@ bodybooth_test(appliance_vision_test
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp
           appliance/pipeline/imaging_test.cpp appliance/pipeline/second_person_test.cpp
-          appliance/pipeline/pose_check_test.cpp
+          appliance/pipeline/pose_check_test.cpp appliance/pipeline/population_test.cpp
           appliance/pipeline/synthetic_booth_test.cpp
   DEPS bodybooth_pipeline bodybooth_synth)
 

@@ -201,11 +201,17 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
   }
   const int top = slices.back().y;
   const int head_limit = top + static_cast<int>(o.head_height * h);
-  // Widest row of the head, then the narrowest row below it (above lowest_row).
+  // Widest row of the head, from the top down until the neck has begun (a row a sixth
+  // narrower than the widest so far), then the narrowest row below it (above lowest_row).
+  // Square, heavy shoulders under a short neck reach into head_height: without the stop, a
+  // shoulders' row was the head's widest.
+  constexpr double kNeckNarrowing = 5.0 / 6.0;
   const Slice* widest = nullptr;
-  for (const Slice& s : slices) {
-    if (s.y <= head_limit && (!widest || s.width() > widest->width()))
-      widest = &s;
+  for (auto it = slices.rbegin(); it != slices.rend() && it->y <= head_limit; ++it) {
+    if (!widest || it->width() > widest->width())
+      widest = &*it;
+    else if (it->width() < kNeckNarrowing * widest->width())
+      break;
   }
   const Slice* narrowest = nullptr;
   for (const Slice& s : slices) {

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -98,7 +99,7 @@ Skeleton build(const BodyShape& b, Pose pose) {
   Skeleton sk;
   const double k = b.stature / 1.72;
   const Vec3 head_radii(0.075 * k, 0.095 * k, 0.115 * k);
-  const Vec3 head_centre(0, 0, b.stature - head_radii.z());
+  const Vec3 head_centre(0, 0, b.stature - b.hair - head_radii.z());
   const double neck_radius = 0.055 * k;
   // The chin: where the head's outline is as narrow as the neck; the skull base is there.
   const double chin =
@@ -108,8 +109,26 @@ Skeleton build(const BodyShape& b, Pose pose) {
   const Eigen::Matrix3d lean =
       Eigen::AngleAxisd(pose.head_tilt_deg * kDeg, Vec3::UnitY()).toRotationMatrix();
   auto leant = [&](const Vec3& p) -> Vec3 { return neck_base + lean * (p - neck_base); };
-  sk.primitives.push_back(
-      {Primitive::Kind::Ellipsoid, leant(head_centre), {}, head_radii, b.skin, b.hair, lean});
+  sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                           leant(head_centre),
+                           {},
+                           head_radii,
+                           b.skin,
+                           b.hair_colour,
+                           lean});
+  if (b.hair > 0) {
+    // Hair over the skull: a cap from the temples up, b.hair thick at the top.
+    const Vec3 cap_centre = head_centre + Vec3(0, 0, 0.35 * head_radii.z());
+    const Vec3 cap_radii(head_radii.x() + 0.6 * b.hair, head_radii.y() + 0.6 * b.hair,
+                         0.65 * head_radii.z() + b.hair);
+    sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                             leant(cap_centre),
+                             {},
+                             cap_radii,
+                             b.hair_colour,
+                             b.hair_colour,
+                             lean});
+  }
   sk.joints["head_top"] = leant({0, 0, b.stature});
   sk.primitives.push_back({Primitive::Kind::Capsule,
                            leant({0, 0, chin}),
@@ -119,28 +138,74 @@ Skeleton build(const BodyShape& b, Pose pose) {
                            b.skin});
   sk.joints["skullbase"] = leant({0, 0, chin});
   sk.joints["neck_base"] = neck_base;
-  // Shoulders and chest.
+  // Shoulders and chest: square, one capsule across the joints; sloped, a capsule from the
+  // neck down to each joint.
   const double sw = b.shoulder_half_width;
-  sk.primitives.push_back({Primitive::Kind::Capsule,
-                           {-sw, 0, b.shoulder_height},
-                           {sw, 0, b.shoulder_height},
-                           {b.arm_radius * 1.15, 0, 0},
-                           b.shirt,
-                           b.shirt});
-  sk.primitives.push_back({Primitive::Kind::EllipticCylinder,
-                           {0, 0, 0},
-                           {b.hip_height - 0.02, b.shoulder_height, 0},
-                           {0.95 * sw, b.torso_half_depth, 0},
-                           b.shirt,
-                           b.shirt});
+  const double chest = b.chest_half_width > 0 ? b.chest_half_width : 0.95 * sw;
+  const double hips = b.hip_half_width > 0 ? b.hip_half_width : 0.9 * sw;
+  if (b.shoulder_drop > 0) {
+    for (int side : {-1, 1}) {
+      sk.primitives.push_back({Primitive::Kind::Capsule,
+                               {side * 0.3 * sw, 0, b.shoulder_height + b.shoulder_drop},
+                               {side * sw, 0, b.shoulder_height},
+                               {b.arm_radius * 1.15, 0, 0},
+                               b.shirt,
+                               b.shirt});
+    }
+  } else {
+    sk.primitives.push_back({Primitive::Kind::Capsule,
+                             {-sw, 0, b.shoulder_height},
+                             {sw, 0, b.shoulder_height},
+                             {b.arm_radius * 1.15, 0, 0},
+                             b.shirt,
+                             b.shirt});
+  }
+  const double loose = b.loose_shirt ? 0.025 : 0.0;
+  sk.primitives.push_back(
+      {Primitive::Kind::EllipticCylinder,
+       {0, 0, 0},
+       {b.hip_height - 0.02 - (b.loose_shirt ? 0.08 * k : 0.0), b.shoulder_height, 0},
+       {chest + loose, b.torso_half_depth + loose, 0},
+       b.shirt,
+       b.shirt});
   sk.primitives.push_back({Primitive::Kind::EllipticCylinder,
                            {0, 0, 0},
                            {b.hip_height - 0.09 * k, b.hip_height + 0.03, 0},
-                           {0.9 * sw, 0.95 * b.torso_half_depth, 0},
+                           {hips, 0.95 * b.torso_half_depth, 0},
                            b.trousers,
                            b.trousers});
+  if (b.bust > 0) {
+    for (int side : {-1, 1}) {
+      const double r = 0.065 * k;
+      sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                               {side * 0.45 * chest, -b.torso_half_depth - loose + r - b.bust,
+                                b.shoulder_height - 0.2 * k},
+                               {},
+                               {r, r, 0.8 * r},
+                               b.shirt,
+                               b.shirt});
+    }
+  }
+  if (b.belly > 0) {
+    // Forward by b.belly and sideways by half as much, about the navel.
+    const double depth = b.torso_half_depth + loose + b.belly;
+    sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                             {0, 0, b.hip_height + 0.13 * k},
+                             {},
+                             {chest + loose + 0.5 * b.belly, depth, 0.15 * k},
+                             b.shirt,
+                             b.shirt});
+  }
+  if (b.skirt) {
+    sk.primitives.push_back({Primitive::Kind::EllipticCylinder,
+                             {0, 0, 0},
+                             {0.55 * b.hip_height, b.hip_height + 0.03, 0},
+                             {hips + 0.04 * k, b.torso_half_depth + 0.03 * k, 0},
+                             b.trousers,
+                             b.trousers});
+  }
   // Legs, feet apart, or straight down and touching.
-  const double leg_radius = 0.062 * k;
+  const double leg_radius = 0.062 * k * b.leg_scale;
   const double foot_x = b.feet_apart ? 0.13 * k : 0.9 * leg_radius;
   const double hip_x = b.feet_apart ? 0.09 * k : 0.9 * leg_radius;
   for (int side : {-1, 1}) {
@@ -175,18 +240,29 @@ Skeleton build(const BodyShape& b, Pose pose) {
         b.elbow_depth > 0 ? std::max(0.0, b.arm_radius - b.elbow_depth) : 0.0;
     const double fore_offset =
         b.elbow_depth > 0 ? std::max(0.0, b.forearm_radius - b.elbow_depth) : 0.0;
+    const bool long_sleeves = b.top == BodyShape::Top::LongSleeves;
+    const cv::Vec3b arm_colour = long_sleeves ? b.shirt : b.skin;
     sk.primitives.push_back({Primitive::Kind::Capsule,
                              shoulder,
                              elbow + upper_offset * upper_flexor,
                              {b.arm_radius, 0, 0},
-                             b.skin,
-                             b.skin});
+                             arm_colour,
+                             arm_colour});
     sk.primitives.push_back({Primitive::Kind::Capsule,
                              elbow + fore_offset * fore_flexor,
                              wrist,
                              {b.forearm_radius, 0, 0},
-                             b.skin,
-                             b.skin});
+                             arm_colour,
+                             arm_colour});
+    if (b.top == BodyShape::Top::ShortSleeves) {
+      // A sleeve standing 1.2 cm off the upper arm, to halfway down it.
+      sk.primitives.push_back({Primitive::Kind::Capsule,
+                               shoulder,
+                               shoulder + 0.5 * b.upper_arm * armDirection(side, upper_elevation),
+                               {b.arm_radius + 0.012, 0, 0},
+                               b.shirt,
+                               b.shirt});
+    }
     // The hand: flat, wide across the palm, along hand_dir.
     const double thin = 0.014 * k, wide = 0.042 * k;
     const Vec3 radii =
@@ -288,6 +364,75 @@ BodyShape randomShape(unsigned seed) {
   b.skin = cv::Vec3b(static_cast<uint8_t>(120 * tone), static_cast<uint8_t>(150 * tone),
                      static_cast<uint8_t>(205 * tone));
   return b;
+}
+
+BodyShape populationShape(unsigned seed) {
+  // Another stream than randomShape's, so that seed n is not randomShape(n) rebuilt.
+  std::mt19937 rng(seed * 2654435761u + 97u);
+  auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  auto chance = [&](double p) { return uniform(0.0, 1.0) < p; };
+  BodyShape b = randomShape(static_cast<unsigned>(rng()));
+  b.stature = uniform(1.45, 2.00);
+  const double k = b.stature / 1.72;
+  b.shoulder_half_width = 0.105 * b.stature * uniform(0.88, 1.12);
+  b.shoulder_height = 0.818 * b.stature * uniform(0.975, 1.025);  // short to long necks
+  b.upper_arm = 0.145 * b.stature * uniform(0.92, 1.08);
+  b.lower_arm = 0.148 * b.stature * uniform(0.92, 1.08);
+  b.hand = 0.110 * b.stature * uniform(0.92, 1.08);
+  b.hip_height = 0.52 * b.stature * uniform(0.97, 1.03);
+  const double heavy = uniform(0.0, 1.0);  // thin (0) to heavy (1), for the limbs and torso
+  b.arm_radius = 0.045 * k * (0.8 + 0.55 * heavy) * uniform(0.95, 1.05);
+  b.forearm_radius = 0.034 * k * (0.8 + 0.45 * heavy) * uniform(0.95, 1.05);
+  b.leg_scale = (0.8 + 0.5 * heavy) * uniform(0.95, 1.05);
+  b.torso_half_depth = 0.12 * k * (0.8 + 0.55 * heavy) * uniform(0.95, 1.05);
+  b.chest_half_width = b.shoulder_half_width * uniform(0.8, 1.1);
+  b.hip_half_width = b.shoulder_half_width * uniform(0.8, 1.15);
+  b.shoulder_drop = chance(0.6) ? uniform(0.01, 0.06) * k : 0.0;
+  b.bust = chance(0.35) ? uniform(0.02, 0.06) * k : 0.0;
+  b.belly = chance(0.35) ? uniform(0.02, 0.05 + 0.07 * heavy) * k : 0.0;
+  b.hair = chance(0.5) ? uniform(0.005, 0.04) : 0.0;
+  // Clothing in turn, so that every 20 people hold each kind: a third in each top, a
+  // quarter in loose shirts, a fifth in skirts.
+  b.top = seed % 3 == 0
+              ? BodyShape::Top::Sleeveless
+              : (seed % 3 == 1 ? BodyShape::Top::ShortSleeves : BodyShape::Top::LongSleeves);
+  b.loose_shirt = seed % 4 == 1;
+  b.skirt = seed % 5 == 0;
+  b.feet_apart = b.skirt || chance(0.9);
+  return b;
+}
+
+std::string describeBuild(const BodyShape& b) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.2f m", b.stature);
+  std::string out = text;
+  auto add = [&](bool yes, const char* what) {
+    if (yes)
+      out += std::string(", ") + what;
+  };
+  const double sw = b.shoulder_half_width;
+  const double chest = b.chest_half_width > 0 ? b.chest_half_width : 0.95 * sw;
+  const double hips = b.hip_half_width > 0 ? b.hip_half_width : 0.9 * sw;
+  add(chest < 0.87 * sw, "narrow chest");
+  add(chest > 1.02 * sw, "broad chest");
+  add(b.shoulder_drop > 0.035 * b.stature / 1.72, "sloped shoulders");
+  add(b.shoulder_drop == 0, "square shoulders");
+  add(b.bust > 0, "bust");
+  add(b.belly > 0, "belly");
+  add(hips > 1.05 * sw, "wide hips");
+  add(b.arm_radius > 0.052 * b.stature / 1.72, "heavy arms");
+  add(b.arm_radius < 0.040 * b.stature / 1.72, "thin arms");
+  add(b.leg_scale > 1.15, "heavy legs");
+  add(b.leg_scale < 0.88, "thin legs");
+  add(b.hair > 0.02, "much hair");
+  add(b.top == BodyShape::Top::ShortSleeves, "short sleeves");
+  add(b.top == BodyShape::Top::LongSleeves, "long sleeves");
+  add(b.loose_shirt, "loose shirt");
+  add(b.skirt, "skirt");
+  add(!b.feet_apart, "feet together");
+  return out;
 }
 
 ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera) {

@@ -67,16 +67,36 @@ struct BodyShape {
   double elbow_depth = 0;
   double torso_half_depth = 0.12;
   double hip_height = 0.90;
-  bool feet_apart = true;          // false: the legs stand together, no gap between them
+  bool feet_apart = true;  // false: the legs stand together, no gap between them
+  // The build, beyond the proportions (each default is the basic body's). Joints never move
+  // with them: the shoulder joints stay at ±shoulder_half_width whatever the chest's width.
+  double chest_half_width = 0;  // the torso's half-width (0: 0.95 × shoulder_half_width)
+  double hip_half_width = 0;    // the pelvis's half-width (0: 0.9 × shoulder_half_width)
+  double shoulder_drop = 0;     // sloped shoulders: the line from the neck to a joint falls this
+  double bust = 0;              // how far a bust stands forward of the chest (0: none)
+  double belly = 0;             // how far a belly stands forward and sideways (0: none)
+  double leg_scale = 1;         // the legs' girth against the basic body's
+  double hair = 0;              // the hair's thickness over the skull (stature includes it)
+  enum class Top { Sleeveless, ShortSleeves, LongSleeves } top = Top::Sleeveless;
+  bool loose_shirt = false;        // the shirt stands 2.5 cm off the torso, down over the hips
+  bool skirt = false;              // a skirt from the hips to the knees, over the legs
   cv::Vec3b shirt{220, 220, 225};  // BGR
   cv::Vec3b skin{140, 165, 205};
   cv::Vec3b trousers{70, 100, 130};
-  cv::Vec3b hair{40, 45, 50};
+  cv::Vec3b hair_colour{40, 45, 50};
 };
 
 // A random adult: stature 1.50–1.95 m, proportions within anthropometric ranges, random
 // non-blue clothing.
 BodyShape randomShape(unsigned seed);
+// A person of the booth's varied population: statures 1.45–2.00 m, narrow to broad chests
+// (apart from where the shoulder joints are), square to sloped shoulders, busts, bellies,
+// narrow to wide hips, thin to heavy limbs, short to long necks, hair, and clothing that
+// changes the outline (sleeves, a loose shirt, a skirt: each in turn, every 20 seeds hold
+// them all).
+BodyShape populationShape(unsigned seed);
+// One line that says what build `shape` is, for reports ("1.62 m, broad chest, belly, …").
+std::string describeBuild(const BodyShape& shape);
 
 struct Rendered {
   cv::Mat image;  // 8-bit BGR, edges anti-aliased by 3×3 supersampling
