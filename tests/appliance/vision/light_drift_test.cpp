@@ -70,6 +70,26 @@ TEST(LightDriftTest, MeasuresAWarmerLightOnTheBoothAloneAndTakesItOut) {
     EXPECT_LT(mean[c], 2.0) << "channel " << c;
 }
 
+TEST(LightDriftTest, ARegionIsCompensatedAndTheRestLeftAsItWas) {
+  std::mt19937 rng(4);
+  const cv::Mat plate = boothPlate(rng);
+  const cv::Mat frame = shot(plate, cv::Vec3f(0.95f, 1.0f, 1.04f), rng);
+  const LightDrift d = estimateLightDrift(plate, frame, LightDriftOptions{});
+  const cv::Rect region(100, 10, 120, 220);
+  const cv::Mat part = compensateLightDrift(frame, d, LightDriftOptions{}, region);
+  const cv::Mat whole = compensateLightDrift(frame, d, LightDriftOptions{});
+  EXPECT_EQ(cv::norm(part(region), whole(region), cv::NORM_INF), 0.0);
+  cv::Mat outside = cv::Mat::ones(frame.size(), CV_8UC1);
+  outside(region).setTo(0);
+  EXPECT_EQ(cv::norm(part, frame, cv::NORM_INF, outside), 0.0);
+  // Each channel is divided by its gain: a red 208 under a 4 % warmer light is 200 again.
+  cv::Mat red(1, 1, CV_8UC3, cv::Scalar(95, 100, 208));
+  LightDrift warm;
+  warm.gain = {0.95f, 1.0f, 1.04f};
+  EXPECT_EQ(compensateLightDrift(red, warm, LightDriftOptions{}).at<cv::Vec3b>(0, 0),
+            cv::Vec3b(100, 100, 200));
+}
+
 TEST(LightDriftTest, AnExposureChangeIsOneGainForEveryChannel) {
   std::mt19937 rng(5);
   const cv::Mat plate = boothPlate(rng);
