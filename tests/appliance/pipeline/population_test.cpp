@@ -12,6 +12,7 @@
 
 #include "appliance/pipeline/process_capture.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "tests/support/booth_truth.hpp"
 #include "tests/support/synthetic_booth.hpp"
 
 namespace bodybooth::pipeline {
@@ -49,7 +50,7 @@ TEST_P(PopulationTest, SilhouettesAndJoints) {
       continue;
     const synth::Rendered& r = c.views.at(name);
     const cv::Mat ours = scan::readMask(out, view, record);
-    const double iou = double(cv::countNonZero(ours & r.mask)) / cv::countNonZero(ours | r.mask);
+    const double iou = testing_support::iou(ours, r.mask);
     worst_iou = std::min(worst_iou, iou);
     std::printf("  %-9s IoU %.4f", name, iou);
     EXPECT_GE(iou, 0.98) << name;
