@@ -10,7 +10,7 @@ listen: 0.0.0.0
 port: 7410
 
 # The scan store (required): scans/<scan id>/ per scan and index.sqlite, the index of scans
-# with their booth and status (received, reconstructing, done, failed).
+# with their booth and status (received, reconstructing, done, failed, retrying).
 store_dir: /var/lib/bodybooth-host/store
 
 # The camera file from `bodybooth-host calibrate` (required unless workers is 0).
@@ -34,3 +34,9 @@ control_socket: /run/bodybooth/host.sock
 
 # A booth silent this long (booths send a heartbeat every few seconds) is disconnected.
 idle_timeout_ms: 15000
+
+# When the host's own storage or memory fails (the store full or read-only), a scan being
+# reconstructed is kept "retrying" and tried again after retry_first_ms, the wait doubling up
+# to retry_max_ms (also across restarts); booths are told to come back after the same waits.
+retry_first_ms: 5000
+retry_max_ms: 600000

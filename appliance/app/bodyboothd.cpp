@@ -273,11 +273,10 @@ class Daemon {
       if (b_.session)
         refreshPlates();
     }
-    if (!g_stop && b_.link)
-      drain();
+    const bool delivered = g_stop || !b_.link || drain();
     sd_notify(0, "STOPPING=1");
     b_.link.reset();
-    return 0;
+    return delivered ? 0 : 1;
   }
 
  private:
@@ -483,19 +482,27 @@ class Daemon {
     }
   }
 
-  // Before a bounded run ends: let the uplink deliver what was spooled.
-  void drain() {
+  // Before a bounded run ends: let the uplink deliver what was spooled. False when a scan
+  // is still in the spool or the host rejected one.
+  bool drain() {
     const auto until = Clock::now() + b_.config.drain;
     while (!g_stop && Clock::now() < until &&
            !uplink::spooledPackages(b_.config.session.spool_dir).empty()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     const size_t left = uplink::spooledPackages(b_.config.session.spool_dir).size();
+    const int rejected = b_.link->stats().rejected;
     if (left > 0) {
-      BB_LOG(uplink, Warning) << left << " scans not yet delivered stay in the spool";
-    } else {
-      BB_LOG(uplink, Info) << "every scan delivered";
+      BB_LOG(uplink, Error) << left << " scans not delivered stay in the spool";
     }
+    if (rejected > 0) {
+      BB_LOG(uplink, Error) << rejected << " scans rejected by the host, set aside in "
+                            << (b_.config.session.spool_dir / "rejected").string();
+    }
+    if (left > 0 || rejected > 0)
+      return false;
+    BB_LOG(uplink, Info) << "every scan delivered";
+    return true;
   }
 
   void publish(const std::string& state) {

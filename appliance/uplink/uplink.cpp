@@ -71,7 +71,13 @@ struct Uplink::Impl {
   std::shared_ptr<link::Connection> conn;
   asio::ip::tcp::socket* connecting = nullptr;  // closed by stop() while connecting
   bool welcomed = false;
-  std::string acked, rejected, reject_reason;
+  std::string acked, rejected, reject_reason, deferred;
+  std::chrono::milliseconds defer_wait{0};  // the host's retry_after_ms of the last deferral
+  // The wait before a package is sent again after the host deferred it or the link was lost
+  // before its acknowledgement: doubles per such failure, across connections (a host that
+  // cannot store is not asked again at every reconnection), and ends at an acknowledgement.
+  std::chrono::milliseconds delivery_backoff{0};
+  Clock::time_point resend_after{};
   mutable std::mutex stats_mutex;
   UplinkStats stats;
   std::mt19937 jitter{std::random_device{}()};
@@ -142,6 +148,7 @@ asio::awaitable<std::string> Uplink::Impl::session() {
   welcomed = false;
   acked.clear();
   rejected.clear();
+  deferred.clear();
   v1::Frame hello;
   hello.mutable_hello()->set_booth_id(config.booth_id);
   hello.mutable_hello()->set_software(std::string("bodyboothd ") + BODYBOOTH_VERSION);
@@ -171,6 +178,11 @@ void Uplink::Impl::onFrame(v1::Frame& frame) {
     case v1::Frame::kReject:
       rejected = frame.reject().scan_id();
       reject_reason = frame.reject().reason();
+      break;
+    case v1::Frame::kDefer:
+      deferred = frame.defer().scan_id();
+      defer_wait = std::chrono::milliseconds(frame.defer().retry_after_ms());
+      note(frame.defer().reason());
       break;
     case v1::Frame::kHeartbeat:
       return;
@@ -236,8 +248,8 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
     }
   };
   // Sleeps until woken (a frame, a new package) or the next heartbeat is due.
-  auto nap = [&]() -> asio::awaitable<void> {
-    wake_sender.expires_at(last_sent + config.heartbeat);
+  auto nap = [&](Clock::time_point until = Clock::time_point::max()) -> asio::awaitable<void> {
+    wake_sender.expires_at(std::min(until, last_sent + config.heartbeat));
     boost::system::error_code ignored;
     co_await wake_sender.async_wait(asio::redirect_error(use_awaitable, ignored));
   };
@@ -247,8 +259,8 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
   }
   while (c->open() && !stopping) {
     const auto packages = spooledPackages(config.spool_dir);
-    if (packages.empty()) {
-      co_await nap();
+    if (packages.empty() || Clock::now() < resend_after) {
+      co_await nap(packages.empty() ? Clock::time_point::max() : resend_after);
       heartbeat();
       continue;
     }
@@ -266,7 +278,8 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
     const auto t0 = Clock::now();
     c->send(frame);
     last_sent = Clock::now();
-    while (c->open() && acked != id && rejected != id) {
+    deferred.clear();
+    while (c->open() && acked != id && rejected != id && deferred != id) {
       if (Clock::now() - t0 > config.ack_timeout) {
         c->close("no acknowledgement of scan " + id + " within " +
                  std::to_string(config.ack_timeout.count()) + " ms");
@@ -276,17 +289,37 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
       heartbeat();
     }
     if (acked == id) {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-      scan::syncDirectory(config.spool_dir);
+      delivery_backoff = std::chrono::milliseconds(0);
       BB_LOG(uplink, Info)
           << "scan " << id << " delivered in "
           << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count()
           << " ms";
-      std::lock_guard lock(stats_mutex);
-      ++stats.uploaded;
+      {
+        std::lock_guard lock(stats_mutex);
+        ++stats.uploaded;
+      }
+      // Delivered: the booth keeps no copy of the person's images.
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+      scan::syncDirectory(config.spool_dir);
     } else if (rejected == id) {
       moveAside(dir, "rejected by the host: " + reject_reason);
+    } else if (!stopping) {
+      // Deferred, or the link was lost first: not again before the host's time nor before
+      // this booth's own backoff.
+      delivery_backoff = std::clamp(delivery_backoff * 2, config.backoff_min, config.backoff_max);
+      std::uniform_real_distribution<double> spread(0.5, 1.0);
+      const auto own = std::chrono::duration_cast<std::chrono::milliseconds>(
+          delivery_backoff * spread(jitter));
+      const auto wait = deferred == id ? std::max(defer_wait, own) : own;
+      resend_after = Clock::now() + wait;
+      BB_LOG(uplink, Warning) << "scan " << id << " not delivered"
+                              << (deferred == id ? " (the host deferred it)" : "")
+                              << "; sending it again in " << wait.count() << " ms";
+      {
+        std::lock_guard lock(stats_mutex);
+        ++stats.deferred;
+      }
     }
   }
 }

@@ -3,7 +3,9 @@
 // into place); the uplink sends the oldest, waits for the host's acknowledgement and only
 // then deletes it, so a scan survives any crash or lost connection and is sent again until
 // the host has it (the host stores each scan id once). A package the host rejects as
-// invalid is moved to spool/rejected/ with the reason beside it.
+// invalid is moved to spool/rejected/ with the reason beside it; one the host cannot store now
+// waits as long as the host says, and the waits between deliveries of a package double
+// across connections until one is acknowledged.
 //
 // The link is TLS with mutual certificates; it reconnects with exponential backoff (with
 // jitter) and sends heartbeats, and drops a host that stays silent. Requests from the host
@@ -53,6 +55,7 @@ struct UplinkStats {
   int connections = 0;  // handshakes that succeeded
   int uploaded = 0;     // packages acknowledged
   int rejected = 0;
+  int deferred = 0;  // deliveries the host deferred or the link lost before their acknowledgement
   std::string last_error;
 };
 

@@ -16,7 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 [[noreturn]] void throwErrno(const std::string& what, const fs::path& path) {
-  throw std::runtime_error(what + " " + path.string() + ": " + std::strerror(errno));
+  const int errc = errno;
+  throw StorageError(what + " " + path.string() + ": " + std::strerror(errc), errc);
 }
 
 class Fd {
@@ -38,6 +39,14 @@ class Fd {
 
 void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   const fs::path tmp = path.string() + ".tmp";
+  struct RemoveTmp {
+    const fs::path& tmp;
+    bool armed = true;
+    ~RemoveTmp() {
+      if (armed)
+        ::unlink(tmp.c_str());
+    }
+  } remove_tmp{tmp};
   {
     Fd fd(::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
     if (fd.get() < 0)
@@ -59,6 +68,7 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0)
     throwErrno("cannot rename into", path);
+  remove_tmp.armed = false;
   syncDirectory(path.has_parent_path() ? path.parent_path() : fs::path("."));
 }
 

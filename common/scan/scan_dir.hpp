@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <opencv2/core/mat.hpp>
+#include <stdexcept>
+#include <string>
 
 #include "common/scan/manifest.hpp"
 
@@ -12,10 +14,22 @@ namespace bodybooth::scan {
 
 inline constexpr const char* kManifestFile = "manifest.json";
 
-// Writes `bytes` to `path` atomically; throws std::runtime_error naming the path.
+// A write that failed on the storage (no space, no permission, a read-only or failing disk),
+// not on what was written: the same write may succeed later. errc() is the errno.
+class StorageError : public std::runtime_error {
+ public:
+  StorageError(const std::string& what, int errc) : std::runtime_error(what), errc_(errc) {}
+  int errc() const { return errc_; }
+
+ private:
+  int errc_;
+};
+
+// Writes `bytes` to `path` atomically; throws StorageError naming the path. A failed write
+// leaves neither the new file nor its temporary behind (the old file, if any, stays).
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 // fsyncs a directory, so that renames and new entries in it survive a crash; throws
-// std::runtime_error naming the directory.
+// StorageError naming the directory.
 void syncDirectory(const std::filesystem::path& dir);
 
 void writeManifest(const std::filesystem::path& scan_dir, const Manifest& manifest);

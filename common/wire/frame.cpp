@@ -77,6 +77,8 @@ std::string_view kindOf(const v1::Frame& frame) {
       return "ack";
     case v1::Frame::kReject:
       return "reject";
+    case v1::Frame::kDefer:
+      return "defer";
     case v1::Frame::kHeartbeat:
       return "heartbeat";
     case v1::Frame::kRequest:

@@ -165,7 +165,7 @@ ScanReport reconstructScan(const fs::path& dir,
   std::error_code listing;
   for (const auto& entry : fs::directory_iterator(dir, listing)) {
     const std::string name = entry.path().filename().string();
-    if (name.starts_with("texture_") && name.ends_with(".png")) {
+    if ((name.starts_with("texture_") && name.ends_with(".png")) || name.ends_with(".tmp")) {
       std::error_code ignored;
       fs::remove(entry.path(), ignored);
     }
@@ -266,9 +266,24 @@ ScanReport reconstructScan(const fs::path& dir,
           exporter::overlaySilhouettes(side_model(side_box), input.side.mask(side_box), label));
     }
     report.ok = true;
-  } catch (const std::exception& e) {
-    report.ok = false;
+  } catch (const scan::StorageError& e) {
+    report.error = std::string("writing the outputs: ") + e.what();
+    report.transient = true;
+  } catch (const std::bad_alloc&) {
+    report.error = "reconstructing: out of memory";
+    report.transient = true;
+  } catch (const cv::Exception& e) {
     report.error = e.what();
+    report.transient = e.code == cv::Error::StsNoMem;
+  } catch (const std::exception& e) {
+    report.error = e.what();
+  }
+  if (report.transient) {
+    for (const std::string& file : report.written) {
+      std::error_code ignored;
+      fs::remove(dir / file, ignored);
+    }
+    report.written.clear();
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;

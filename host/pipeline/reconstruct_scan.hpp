@@ -18,7 +18,11 @@ namespace bodybooth::pipeline {
 struct ScanReport {
   std::filesystem::path dir;
   bool ok = false;
-  std::string error;                 // "<step>: <reason>" when !ok
+  std::string error;  // "<step>: <reason>" when !ok
+  // !ok for a fault of the host's, not of the scan's (its storage is full, read-only or
+  // failing; memory ran out): the same scan may succeed later. What the attempt had
+  // written is removed again.
+  bool transient = false;
   std::vector<std::string> written;  // files written into dir, even on failure
   std::vector<std::string> notes;    // e.g. "untextured: …"
   recon::Measurements measurements;  // valid when ok
@@ -41,7 +45,8 @@ recon::Body bodyOfScan(const std::filesystem::path& dir,
                        const recon::ReconOptions& options);
 
 // Never throws for a bad scan: the report names the step and the reason. Outputs of an
-// earlier run are removed first, so that a failure never leaves a stale model behind.
+// earlier run (and temporaries of an interrupted one) are removed first, so that a failure
+// never leaves a stale model behind.
 ScanReport reconstructScan(const std::filesystem::path& dir,
                            const std::map<std::string, camera::Camera>& cameras,
                            const ReconstructOptions& options);

@@ -40,6 +40,12 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     root.get("exit_after_scans", c.exit_after_scans);
     if (c.exit_after_scans < 0)
       root.fail("exit_after_scans", "exit_after_scans must be 0 (serve) or a positive count");
+    root.millis("retry_first_ms", c.retry_first);
+    if (c.retry_first.count() < 10)
+      root.fail("retry_first_ms", "retry_first_ms must be at least 10");
+    root.millis("retry_max_ms", c.retry_max);
+    if (c.retry_max < c.retry_first)
+      root.fail("retry_max_ms", "retry_max_ms must be at least retry_first_ms");
     boost::system::error_code ec;
     link::asio::ip::make_address(c.listen_address, ec);
     if (ec)

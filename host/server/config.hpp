@@ -27,6 +27,11 @@ struct ServerConfig {
   std::filesystem::path control_socket;           // local control socket ("" = none)
   std::chrono::milliseconds idle_timeout{15000};  // a booth silent this long is dropped
   int exit_after_scans = 0;  // 0 = serve until stopped; N = stop after N reconstructions
+  // A scan whose reconstruction met a fault of the host's (storage, memory) is tried again
+  // after retry_first, the wait doubling per attempt up to retry_max; a booth whose package
+  // cannot be stored is told to come back after the same waits.
+  std::chrono::milliseconds retry_first{5000};
+  std::chrono::milliseconds retry_max{600000};
 };
 
 ServerConfig parseServerConfig(const std::string& yaml, const std::string& origin);

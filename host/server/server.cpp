@@ -35,7 +35,8 @@ Server::Server(ServerConfig config, ScanStore& store)
       store_(store),
       tls_(link::makeContext(config_.tls, true)),
       acceptor_(io_),
-      store_pool_(2) {
+      store_pool_(2),
+      store_retry_(config_.retry_first) {
   if (config_.workers > 0)
     cameras_ = camera::readCameras(config_.cameras);
   const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config_.listen_address),
@@ -233,11 +234,20 @@ asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackag
   co_await asio::post(io, use_awaitable);
   booth->storing = false;
   if (!error.empty()) {
-    // Not acknowledged: the booth keeps the scan and sends it again later.
-    BB_LOG(server, Error) << "booth " << booth->id << ": " << error;
-    booth->conn->fail("the host cannot store the scan now");
+    // Not acknowledged: the booth keeps the scan and comes back when told. The wait doubles
+    // while the store keeps failing, for every booth alike.
+    const auto wait = store_retry_;
+    store_retry_ = std::min(config_.retry_max, store_retry_ * 2);
+    BB_LOG(server, Error) << "booth " << booth->id << ": " << error << "; told to come back in "
+                          << wait.count() << " ms";
+    v1::Frame defer;
+    defer.mutable_defer()->set_scan_id(package.scan_id());
+    defer.mutable_defer()->set_reason("the host cannot store the scan now: " + error);
+    defer.mutable_defer()->set_retry_after_ms(static_cast<uint32_t>(wait.count()));
+    booth->conn->send(defer);
     co_return;
   }
+  store_retry_ = config_.retry_first;
   BB_LOG(server, Info) << "booth " << booth->id << ": scan " << package.scan_id()
                        << (result == PutResult::Stored ? " stored" : " already stored");
   v1::Frame ack;
@@ -280,7 +290,14 @@ asio::awaitable<void> Server::serveControl(asio::local::stream_protocol::socket 
       }
     } else if (in.control_request().has_list_scans()) {
       reply.set_ok(true);
-      for (const ScanRecord& r : store_.list()) {
+      std::vector<ScanRecord> scans;
+      try {
+        scans = store_.list();
+      } catch (const StoreError& e) {
+        reply.set_ok(false);
+        reply.set_message(e.what());
+      }
+      for (const ScanRecord& r : scans) {
         v1::ScanSummary* s = reply.add_scans();
         s->set_scan_id(r.scan_id);
         s->set_booth_id(r.booth_id);
@@ -363,28 +380,81 @@ asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request)
   co_return reply;
 }
 
+void Server::pause(std::chrono::milliseconds wait) {
+  std::unique_lock lock(work_mutex_);
+  work_ready_.wait_for(lock, wait, [&] { return stopping_.load(); });
+}
+
 void Server::reconstructLoop() {
   pipeline::ReconstructOptions options;
   options.textured = config_.textured;
+  // A store whose index cannot be written (disk full, read-only) is tried again, the wait
+  // doubling up to this; the process never ends on it.
+  constexpr std::chrono::milliseconds kIndexRetryMax{30000};
+  std::chrono::milliseconds index_retry{250};
+  auto indexFault = [&](const std::exception& e, const std::string& doing) {
+    BB_LOG(server, Error) << doing << ": " << e.what() << "; trying again in "
+                          << index_retry.count() << " ms";
+    pause(index_retry);
+    index_retry = std::min(kIndexRetryMax, index_retry * 2);
+  };
   while (!stopping_) {
     uint64_t seen = 0;
     {
       std::lock_guard lock(work_mutex_);
       seen = work_signals_;
     }
-    std::optional<ScanRecord> next = store_.claimNext();
+    std::optional<ScanRecord> next;
+    std::optional<int64_t> due;
+    try {
+      next = store_.claimNext();
+      if (!next)
+        due = store_.nextRetryUnixMs();
+    } catch (const StoreError& e) {
+      indexFault(e, "the scan index");
+      continue;
+    }
+    index_retry = std::chrono::milliseconds(250);
     if (!next) {
-      // Sleeps until a scan is stored after the claim above looked (none is missed).
+      // Sleeps until a scan is stored after the claim above looked (none is missed), or the
+      // first retrying scan is due.
       std::unique_lock lock(work_mutex_);
-      work_ready_.wait(lock, [&] { return stopping_ || work_signals_ != seen; });
+      auto woken = [&] { return stopping_ || work_signals_ != seen; };
+      if (due) {
+        const auto now = std::chrono::system_clock::now().time_since_epoch();
+        const auto left = std::chrono::milliseconds(*due) -
+                          std::chrono::duration_cast<std::chrono::milliseconds>(now);
+        work_ready_.wait_for(lock, std::max(left, std::chrono::milliseconds(1)), woken);
+      } else {
+        work_ready_.wait(lock, woken);
+      }
       continue;
     }
     const pipeline::ScanReport r =
         pipeline::reconstructScan(store_.dirOf(next->scan_id), cameras_, options);
-    store_.finish(next->scan_id, r.ok, r.error);
+    // The outcome is recorded however long the index takes to come back; a host stopped
+    // meanwhile finds the scan "reconstructing" at its next start and does it again.
+    const auto wait = std::min(config_.retry_max,
+                               config_.retry_first * (1 << std::min(next->attempts - 1, 16)));
+    while (!stopping_) {
+      try {
+        if (r.transient)
+          store_.retryLater(next->scan_id, r.error, wait);
+        else
+          store_.finish(next->scan_id, r.ok, r.error);
+        break;
+      } catch (const StoreError& e) {
+        indexFault(e, "scan " + next->scan_id + ": recording its outcome");
+      }
+    }
     if (r.ok) {
       BB_LOG(server, Info) << "scan " << next->scan_id << " reconstructed in " << r.seconds
                            << " s: " << store_.dirOf(next->scan_id).string() << "/model.wrl";
+    } else if (r.transient) {
+      BB_LOG(server, Warning) << "scan " << next->scan_id << " (attempt " << next->attempts
+                              << "): " << r.error << "; trying again in " << wait.count()
+                              << " ms";
+      continue;
     } else {
       BB_LOG(server, Warning) << "scan " << next->scan_id << " failed: " << r.error;
     }

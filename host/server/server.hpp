@@ -44,6 +44,7 @@ class Server {
   void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);
   asio::awaitable<void> store(std::shared_ptr<Booth> booth, wire::v1::ScanPackage package);
   void reconstructLoop();
+  void pause(std::chrono::milliseconds wait);  // a worker's wait, cut short by stop()
   asio::awaitable<void> acceptControl();
   asio::awaitable<void> serveControl(asio::local::stream_protocol::socket socket);
   asio::awaitable<wire::v1::ControlReply> relay(const wire::v1::BoothRequest& request);
@@ -64,6 +65,7 @@ class Server {
   asio::ssl::context tls_;
   asio::ip::tcp::acceptor acceptor_;
   asio::thread_pool store_pool_;
+  std::chrono::milliseconds store_retry_;  // a booth's wait when its package cannot be stored
   uint16_t port_ = 0;
   std::map<std::string, std::shared_ptr<Booth>> booths_;  // by booth id (io thread only)
   std::optional<asio::local::stream_protocol::acceptor> control_;

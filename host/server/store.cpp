@@ -51,14 +51,21 @@ class Statement {
     return t ? reinterpret_cast<const char*>(t) : "";
   }
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
-  ScanRecord record() const { return {text(0), text(1), text(2), text(3), integer(4), integer(5)}; }
+  sqlite3_stmt* raw() const { return stmt_; }
+  ScanRecord record() const {
+    return {text(0),     text(1),
+            text(2),     text(3),
+            integer(4),  integer(5),
+            static_cast<int>(integer(6)), integer(7)};
+  }
 
  private:
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-constexpr const char* kColumns = "scan_id, booth_id, status, error, received_unix_ms, bytes";
+constexpr const char* kColumns =
+    "scan_id, booth_id, status, error, received_unix_ms, bytes, attempts, retry_unix_ms";
 
 }  // namespace
 
@@ -83,7 +90,9 @@ ScanStore::ScanStore(fs::path root) : root_(std::move(root)) {
       "CREATE TABLE IF NOT EXISTS scans ("
       " scan_id TEXT PRIMARY KEY, booth_id TEXT NOT NULL, status TEXT NOT NULL,"
       " error TEXT NOT NULL DEFAULT '', received_unix_ms INTEGER NOT NULL,"
-      " bytes INTEGER NOT NULL, finished_unix_ms INTEGER)");
+      " bytes INTEGER NOT NULL, finished_unix_ms INTEGER,"
+      " attempts INTEGER NOT NULL DEFAULT 0, retry_unix_ms INTEGER NOT NULL DEFAULT 0)");
+  migrate();
   recover();
 }
 
@@ -98,6 +107,21 @@ void ScanStore::exec(const char* sql) const {
     sqlite3_free(message);
     throw StoreError((root_ / "index.sqlite").string() + ": " + why);
   }
+}
+
+void ScanStore::migrate() {
+  std::set<std::string> columns;
+  {
+    std::lock_guard lock(db_mutex_);
+    Statement q(db_, "SELECT name FROM pragma_table_info('scans')");
+    while (q.step()) {
+      columns.insert(q.text(0));
+    }
+  }
+  if (!columns.contains("attempts"))
+    exec("ALTER TABLE scans ADD COLUMN attempts INTEGER NOT NULL DEFAULT 0");
+  if (!columns.contains("retry_unix_ms"))
+    exec("ALTER TABLE scans ADD COLUMN retry_unix_ms INTEGER NOT NULL DEFAULT 0");
 }
 
 void ScanStore::recover() {
@@ -203,11 +227,14 @@ std::vector<ScanRecord> ScanStore::list() const {
 
 std::optional<ScanRecord> ScanStore::claimNext() {
   std::lock_guard lock(db_mutex_);
-  Statement q(db_, (std::string("UPDATE scans SET status = 'reconstructing' WHERE scan_id = ("
+  Statement q(db_, (std::string("UPDATE scans SET status = 'reconstructing',"
+                                " attempts = attempts + 1 WHERE scan_id = ("
                                 " SELECT scan_id FROM scans WHERE status = 'received'"
+                                " OR (status = 'retrying' AND retry_unix_ms <= ?)"
                                 " ORDER BY received_unix_ms, scan_id LIMIT 1) RETURNING ") +
                     kColumns)
                        .c_str());
+  q.bind(1, nowUnixMs());
   std::optional<ScanRecord> r;
   if (q.step())
     r = q.record();
@@ -225,6 +252,23 @@ void ScanStore::finish(const std::string& scan_id, bool ok, const std::string& e
       .bind(3, nowUnixMs())
       .bind(4, scan_id);
   q.step();
+}
+
+void ScanStore::retryLater(const std::string& scan_id, const std::string& error,
+                           std::chrono::milliseconds delay) {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_,
+              "UPDATE scans SET status = 'retrying', error = ?, retry_unix_ms = ? WHERE scan_id = ?");
+  q.bind(1, error).bind(2, nowUnixMs() + delay.count()).bind(3, scan_id);
+  q.step();
+}
+
+std::optional<int64_t> ScanStore::nextRetryUnixMs() const {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_, "SELECT MIN(retry_unix_ms) FROM scans WHERE status = 'retrying'");
+  if (q.step() && sqlite3_column_type(q.raw(), 0) != SQLITE_NULL)
+    return q.integer(0);
+  return std::nullopt;
 }
 
 }  // namespace bodybooth::server

@@ -10,6 +10,7 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
@@ -23,14 +24,18 @@
 
 namespace bodybooth::server {
 
-// received → reconstructing → done | failed
+// received → reconstructing → done | failed | retrying → reconstructing → …
+// "retrying": the last attempt met a fault of the host's (its storage, its memory), not of
+// the scan's; it is tried again at retry_unix_ms, also after a restart.
 struct ScanRecord {
   std::string scan_id;
   std::string booth_id;
   std::string status;
-  std::string error;  // for failed: "<step>: <reason>"
+  std::string error;  // failed: "<step>: <reason>"; retrying: the last attempt's fault
   int64_t received_unix_ms = 0;
   int64_t bytes = 0;
+  int attempts = 0;  // reconstructions started
+  int64_t retry_unix_ms = 0;
 };
 
 enum class PutResult { Stored, AlreadyStored };
@@ -44,7 +49,8 @@ class ScanStore {
  public:
   // Opens (or creates) the store and recovers from a crash: half-written packages are
   // removed, scans renamed into place but not yet indexed are indexed, and scans left
-  // "reconstructing" go back to "received".
+  // "reconstructing" go back to "received". An index from an earlier version gains the
+  // retry columns.
   explicit ScanStore(std::filesystem::path root);
   ~ScanStore();
   ScanStore(const ScanStore&) = delete;
@@ -55,9 +61,15 @@ class ScanStore {
 
   std::optional<ScanRecord> find(const std::string& scan_id) const;
   std::vector<ScanRecord> list() const;  // oldest first
-  // The oldest "received" scan, now marked "reconstructing"; nothing when there is none.
+  // The oldest scan that is "received" or "retrying" and due, now marked "reconstructing";
+  // nothing when there is none.
   std::optional<ScanRecord> claimNext();
   void finish(const std::string& scan_id, bool ok, const std::string& error);
+  // The attempt met a transient fault: "retrying", due again `delay` from now.
+  void retryLater(const std::string& scan_id, const std::string& error,
+                  std::chrono::milliseconds delay);
+  // When the earliest "retrying" scan is due (Unix ms); nothing when none is waiting.
+  std::optional<int64_t> nextRetryUnixMs() const;
 
   std::filesystem::path dirOf(const std::string& scan_id) const;
   const std::filesystem::path& root() const { return root_; }
@@ -65,6 +77,7 @@ class ScanStore {
  private:
   void exec(const char* sql) const;
   void insert(const std::string& scan_id, const std::string& booth_id, int64_t bytes);
+  void migrate();
   void recover();
 
   std::filesystem::path root_;
