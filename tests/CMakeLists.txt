@@ -123,6 +123,11 @@ if(BODYBOOTH_BUILD_HOST)
     target_compile_definitions(host_server_test PRIVATE
       BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
       BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
+    bodybooth_test(host_store_fault_test
+      SOURCES host/server/store_fault_test.cpp
+      DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
+    target_compile_definitions(host_store_fault_test PRIVATE
+      BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
 
     add_test(NAME cli.booth_end_to_end
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/booth_end_to_end.sh

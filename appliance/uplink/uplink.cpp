@@ -309,8 +309,8 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
       // this booth's own backoff.
       delivery_backoff = std::clamp(delivery_backoff * 2, config.backoff_min, config.backoff_max);
       std::uniform_real_distribution<double> spread(0.5, 1.0);
-      const auto own = std::chrono::duration_cast<std::chrono::milliseconds>(
-          delivery_backoff * spread(jitter));
+      const auto own =
+          std::chrono::duration_cast<std::chrono::milliseconds>(delivery_backoff * spread(jitter));
       const auto wait = deferred == id ? std::max(defer_wait, own) : own;
       resend_after = Clock::now() + wait;
       BB_LOG(uplink, Warning) << "scan " << id << " not delivered"

@@ -411,7 +411,7 @@ void Server::reconstructLoop() {
       if (!next)
         due = store_.nextRetryUnixMs();
     } catch (const StoreError& e) {
-      indexFault(e, "the scan index");
+      indexFault(e, "claiming the next scan");
       continue;
     }
     index_retry = std::chrono::milliseconds(250);
@@ -434,8 +434,8 @@ void Server::reconstructLoop() {
         pipeline::reconstructScan(store_.dirOf(next->scan_id), cameras_, options);
     // The outcome is recorded however long the index takes to come back; a host stopped
     // meanwhile finds the scan "reconstructing" at its next start and does it again.
-    const auto wait = std::min(config_.retry_max,
-                               config_.retry_first * (1 << std::min(next->attempts - 1, 16)));
+    const auto wait =
+        std::min(config_.retry_max, config_.retry_first * (1 << std::min(next->attempts - 1, 16)));
     while (!stopping_) {
       try {
         if (r.transient)
@@ -452,8 +452,7 @@ void Server::reconstructLoop() {
                            << " s: " << store_.dirOf(next->scan_id).string() << "/model.wrl";
     } else if (r.transient) {
       BB_LOG(server, Warning) << "scan " << next->scan_id << " (attempt " << next->attempts
-                              << "): " << r.error << "; trying again in " << wait.count()
-                              << " ms";
+                              << "): " << r.error << "; trying again in " << wait.count() << " ms";
       continue;
     } else {
       BB_LOG(server, Warning) << "scan " << next->scan_id << " failed: " << r.error;

@@ -53,10 +53,10 @@ class Statement {
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
   sqlite3_stmt* raw() const { return stmt_; }
   ScanRecord record() const {
-    return {text(0),     text(1),
-            text(2),     text(3),
-            integer(4),  integer(5),
-            static_cast<int>(integer(6)), integer(7)};
+    ScanRecord r{text(0), text(1), text(2), text(3), integer(4), integer(5)};
+    r.attempts = static_cast<int>(integer(6));
+    r.retry_unix_ms = integer(7);
+    return r;
   }
 
  private:
@@ -257,8 +257,8 @@ void ScanStore::finish(const std::string& scan_id, bool ok, const std::string& e
 void ScanStore::retryLater(const std::string& scan_id, const std::string& error,
                            std::chrono::milliseconds delay) {
   std::lock_guard lock(db_mutex_);
-  Statement q(db_,
-              "UPDATE scans SET status = 'retrying', error = ?, retry_unix_ms = ? WHERE scan_id = ?");
+  Statement q(
+      db_, "UPDATE scans SET status = 'retrying', error = ?, retry_unix_ms = ? WHERE scan_id = ?");
   q.bind(1, error).bind(2, nowUnixMs() + delay.count()).bind(3, scan_id);
   q.step();
 }
