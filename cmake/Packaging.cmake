@@ -29,7 +29,7 @@ if(CMAKE_CROSSCOMPILING)
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
   # tests/packages/run installs them in an arm64 root and runs the programs: a missing one
   # fails there.
-  set(bodybooth_common_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libstdc++6, libgcc-s1, libc6, ")
+  set(bodybooth_common_libs "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libjpeg62-turbo, libyaml-cpp0.7, libsystemd0, libprotobuf32, libssl3, libstdc++6, libgcc-s1, libc6, ")
   set(bodybooth_board_libs "${bodybooth_common_libs}libgpiod2, libcamera0.0.3, ")
   set(bodybooth_host_libs "${bodybooth_common_libs}libopencv-calib3d406, libopencv-stitching406, libopencv-videoio406, libsqlite3-0, ")
 else()

@@ -28,7 +28,8 @@ bodybooth_test(common_camera_test SOURCES common/camera_test.cpp
                DEPS bodybooth_camera bodybooth::opencv opencv_calib3d)
 bodybooth_test(common_log_test SOURCES common/log_test.cpp DEPS bodybooth_log)
 bodybooth_test(common_wire_test SOURCES common/wire_test.cpp DEPS bodybooth_wire)
-bodybooth_test(common_image_test SOURCES common/chroma_test.cpp DEPS bodybooth_image)
+bodybooth_test(common_image_test SOURCES common/chroma_test.cpp common/image_file_test.cpp
+               DEPS bodybooth_image)
 bodybooth_test(appliance_vision_test
   SOURCES appliance/vision/segmentation_test.cpp appliance/vision/silhouette_test.cpp
           appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp

@@ -5,6 +5,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
+#include "common/image/image_file.hpp"
+
 namespace bodybooth::booth {
 
 namespace fs = std::filesystem;
@@ -64,12 +66,12 @@ Cameras::Pair ReplayCameras::collect(Millis) {
       out.error = std::string(cam) + " camera: timeout";
       return std::nullopt;
     }
-    cv::Mat image = cv::imread(p.string(), cv::IMREAD_COLOR);
-    if (image.empty()) {
-      out.error = std::string(cam) + " camera: cannot read " + p.string();
+    try {
+      return Frame{image::readImage(p), ts};
+    } catch (const image::ImageFileError& e) {
+      out.error = std::string(cam) + " camera: " + e.what();
       return std::nullopt;
     }
-    return Frame{image, ts};
   };
   if (want_front_)
     out.front = load(shot.front, "front", clock_ns_);

@@ -11,6 +11,7 @@
 
 #include "appliance/vision/overlay.hpp"
 #include "common/image/chroma.hpp"
+#include "common/image/image_file.hpp"
 #include "common/log/log.hpp"
 #include "common/scan/scan_dir.hpp"
 
@@ -50,11 +51,12 @@ image::ColourImage loadImage(const fs::path& path, const std::string& label,
     errors.push_back({label + ": load", "missing image " + path.string()});
     return {};
   }
-  image::ColourImage loaded = image::readColourImage(path);
-  if (loaded.bgr.empty()) {
-    errors.push_back({label + ": load", "cannot decode " + path.string() + " as an image"});
+  try {
+    return image::readColourImage(path);
+  } catch (const image::ImageFileError& e) {
+    errors.push_back({label + ": load", e.what()});
+    return {};
   }
-  return loaded;
 }
 
 std::string utcNow() {

@@ -1,1 +1,3 @@
-bodybooth_library(bodybooth_image SOURCES chroma.cpp DEPS bodybooth::opencv)
+find_package(JPEG REQUIRED)
+bodybooth_library(bodybooth_image SOURCES chroma.cpp image_file.cpp
+                  DEPS bodybooth::opencv JPEG::JPEG)

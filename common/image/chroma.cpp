@@ -1,9 +1,8 @@
 #include "common/image/chroma.hpp"
 
+#include "common/image/image_file.hpp"
+
 #include <array>
-#include <fstream>
-#include <iterator>
-#include <opencv2/imgcodecs.hpp>
 #include <string_view>
 #include <vector>
 
@@ -72,14 +71,10 @@ bool pixelFormatChromaSubsampled(int fourcc) {
 }
 
 ColourImage readColourImage(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
+  const std::vector<uint8_t> bytes = readFileBytes(file);
   ColourImage out;
-  if (!in.bad() && !bytes.empty()) {
-    out.bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
-    out.chroma_subsampled = !out.bgr.empty() && jpegChromaSubsampled(bytes);
-  }
+  out.bgr = decodeImage(bytes, file.string());
+  out.chroma_subsampled = jpegChromaSubsampled(bytes);
   return out;
 }
 

@@ -23,8 +23,8 @@ bool jpegChromaSubsampled(std::span<const uint8_t> bytes);
 // subsampled, as nearly all video is.
 bool pixelFormatChromaSubsampled(int fourcc);
 
-// An image file decoded as 8-bit BGR, with its chroma resolution. `bgr` is empty when the
-// file cannot be read or decoded.
+// An image file decoded as 8-bit BGR, with its chroma resolution. Throws ImageFileError
+// (image_file.hpp) naming the file and what is wrong with it.
 struct ColourImage {
   cv::Mat bgr;
   bool chroma_subsampled = false;

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/image/image_file.hpp"
+
 namespace bodybooth::scan {
 namespace fs = std::filesystem;
 
@@ -125,9 +127,11 @@ cv::Mat readMask(const fs::path& scan_dir, ViewId view, const View& record) {
     throw ScanFormatError(where + ": the manifest names no mask file");
   }
   const fs::path path = scan_dir / record.mask;
-  cv::Mat mask = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (mask.empty()) {
-    throw ScanFormatError(where + ": cannot read " + path.string() + " as an image");
+  cv::Mat mask;
+  try {
+    mask = image::readImage(path, image::Channels::Unchanged);
+  } catch (const image::ImageFileError& e) {
+    throw ScanFormatError(where + ": " + e.what());
   }
   if (mask.type() != CV_8UC1) {
     throw ScanFormatError(where + ": " + path.string() + " is not an 8-bit single-channel image");

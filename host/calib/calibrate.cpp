@@ -6,6 +6,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/image/image_file.hpp"
+
 namespace bodybooth::calib {
 namespace {
 
@@ -216,9 +218,11 @@ CameraCalibration calibrateCamera(const std::string& camera,
 
 CameraCalibration calibrateFromImage(const Cube& cube, const std::string& camera,
                                      const std::filesystem::path& image_path) {
-  const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
-  if (image.empty()) {
-    throw CalibrationError(image_path.string() + ": cannot read it as an image");
+  cv::Mat image;
+  try {
+    image = image::readImage(image_path);
+  } catch (const image::ImageFileError& e) {
+    throw CalibrationError(e.what());
   }
   const auto detected = detectMarks(image, MarkOptions{}, image_path.string());
   const auto marks = identifyMarks(detected, cube, camera, image_path.string());

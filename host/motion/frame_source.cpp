@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/image/chroma.hpp"
+#include "common/image/image_file.hpp"
 
 namespace bodybooth::motion {
 
@@ -39,9 +40,12 @@ bool FrameSource::next(cv::Mat& frame, std::string& name) {
     if (index_ >= files_.size())
       return false;
     const fs::path& f = files_[index_++];
-    image::ColourImage loaded = image::readColourImage(f);
-    if (loaded.bgr.empty())
-      throw FrameSourceError(f.string() + ": cannot read it as an image");
+    image::ColourImage loaded;
+    try {
+      loaded = image::readColourImage(f);
+    } catch (const image::ImageFileError& e) {
+      throw FrameSourceError(e.what());
+    }
     frame = std::move(loaded.bgr);
     chroma_subsampled_ = loaded.chroma_subsampled;
     name = f.stem().string();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "appliance/pipeline/process_capture.hpp"
+#include "common/image/image_file.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/motion/frame_source.hpp"
 
@@ -112,9 +113,12 @@ TrackResult trackFrames(const TrackRequest& req, const vision::TrackOptions& opt
   std::string name;
   if (!source.next(frame, name))
     throw TrackError(req.video.string() + ": no frames");
-  cv::Mat background = cv::imread(req.background.string(), cv::IMREAD_COLOR);
-  if (background.empty())
-    throw TrackError(req.background.string() + ": cannot read the background image");
+  cv::Mat background;
+  try {
+    background = image::readImage(req.background);
+  } catch (const image::ImageFileError& e) {
+    throw TrackError(std::string("the background image: ") + e.what());
+  }
   // The first frame fixes the tracker's resolution and how it refines boundaries.
   vision::SegmentationOptions segmentation;
   if (source.chromaSubsampled())

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/image/image_file.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "host/export/mesh.hpp"
 #include "host/export/preview.hpp"
@@ -69,9 +70,11 @@ cv::Mat loadColour(const fs::path& dir, const scan::Manifest& m, scan::ViewId id
   const std::string& file = m.views.at(id).colour;
   if (file.empty())
     return {};
-  cv::Mat colour = cv::imread((dir / file).string(), cv::IMREAD_COLOR);
-  if (colour.empty()) {
-    throw StepFailure("reading the scan: " + (dir / file).string() + " cannot be read as an image");
+  cv::Mat colour;
+  try {
+    colour = image::readImage(dir / file);
+  } catch (const image::ImageFileError& e) {
+    throw StepFailure(std::string("reading the scan: ") + e.what());
   }
   if (colour.size() != view.mask.size()) {
     throw StepFailure("reading the scan: " + file + " is not the size of its mask");

@@ -11,7 +11,7 @@ set -euo pipefail
 sysroot=${1:?usage: make-sysroot.sh SYSROOT}
 cache=${ARM64_DEB_CACHE:-/var/cache/bodybooth/arm64-debs}
 suite=bookworm
-packages=libopencv-dev,libeigen3-dev,nlohmann-json3-dev,libcli11-dev,libgtest-dev,libgmock-dev,libyaml-cpp-dev,libsystemd-dev,libprotobuf-dev,libboost-dev,libssl-dev,libgpiod-dev,libcamera-dev,libsqlite3-dev,pkg-config
+packages=libopencv-dev,libjpeg-dev,libeigen3-dev,nlohmann-json3-dev,libcli11-dev,libgtest-dev,libgmock-dev,libyaml-cpp-dev,libsystemd-dev,libprotobuf-dev,libboost-dev,libssl-dev,libgpiod-dev,libcamera-dev,libsqlite3-dev,pkg-config
 
 say() { printf '[%(%H:%M:%S)T] make-sysroot: %s\n' -1 "$*" >&2; }
 sudo=""; [ "$(id -u)" -eq 0 ] || sudo=sudo

@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include "common/image/image_file.hpp"
+
 namespace bodybooth::image {
 namespace {
 namespace fs = std::filesystem;
@@ -102,10 +104,10 @@ TEST(ChromaTest, FilesAreDecodedWithTheirChroma) {
       readColourImage(fs::path(BODYBOOTH_SAMPLE_DIR) / "images/tpose_front.jpg");
   EXPECT_FALSE(sample.bgr.empty());
   EXPECT_FALSE(sample.chroma_subsampled);
-  // Missing, or not an image: nothing decoded.
-  EXPECT_TRUE(readColourImage(dir / "missing.jpg").bgr.empty());
+  // Missing, or not an image: an error naming the file.
+  EXPECT_THROW(readColourImage(dir / "missing.jpg"), ImageFileError);
   std::ofstream(dir / "text.jpg") << "not an image";
-  EXPECT_TRUE(readColourImage(dir / "text.jpg").bgr.empty());
+  EXPECT_THROW(readColourImage(dir / "text.jpg"), ImageFileError);
   fs::remove_all(dir);
 }
 

@@ -55,9 +55,9 @@ TEST_F(ScanDirTest, MaskChecksNameTheViewAndTheProblem) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  expectError("cannot read");
+  expectError("m.png: cannot open (No such file or directory)");
   std::ofstream(dir_ / "m.png") << "this is not a PNG";
-  expectError("cannot read");
+  expectError("m.png: not an image file");
   writePng(dir_ / "m.png", cv::Mat(48, 32, CV_8UC1, cv::Scalar(255)));
   expectError("but the manifest says 64x48");
   writePng(dir_ / "m.png", cv::Mat(48, 64, CV_8UC1, cv::Scalar(7)));

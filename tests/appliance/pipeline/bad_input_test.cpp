@@ -69,8 +69,23 @@ TEST_F(BadInputTest, MissingImageIsNamedAndOtherViewsGoOn) {
 TEST_F(BadInputTest, NonImageFileIsNamed) {
   std::ofstream(image("joint_front.jpg")) << "GIF89a? no, just text";
   const scan::Manifest m = run();
-  EXPECT_TRUE(hasError(m, "joint view: load", "cannot decode")) << scan::toJson(m);
+  EXPECT_TRUE(hasError(m, "joint view: load", "joint_front.jpg: not an image file"))
+      << scan::toJson(m);
   EXPECT_TRUE(hasError(m, "front view: arm joints", "joint view failed"));
+}
+
+// A file cut short by a transfer or a disk decodes to a grey-bottomed picture: it is named
+// as the fault it is, not blamed on the person ("subject cut off by the frame").
+TEST_F(BadInputTest, TruncatedImageIsNamedNotBlamedOnThePerson) {
+  fs::resize_file(image("tpose_front.jpg"), 20000);
+  const scan::Manifest m = run();
+  EXPECT_TRUE(
+      hasError(m, "front view: load", "tpose_front.jpg: damaged JPEG (Premature end of JPEG file)"))
+      << scan::toJson(m);
+  for (const auto& e : m.errors) {
+    EXPECT_EQ(e.reason.find("cut off"), std::string::npos) << e.step << ": " << e.reason;
+  }
+  EXPECT_FALSE(m.views.at(ViewId::Side).error) << "the other views go on";
 }
 
 TEST_F(BadInputTest, PlateOfAnotherSize) {

@@ -202,7 +202,10 @@ TEST_F(TrackTest, BadInputIsAClearError) {
   EXPECT_NE(message(r).find("not the shape of the 640×480 frames"), std::string::npos)
       << message(r);
   r.background = root_ / "nothing.png";
-  EXPECT_NE(message(r).find("cannot read the background"), std::string::npos);
+  EXPECT_NE(message(r).find("the background image: " + (root_ / "nothing.png").string() +
+                            ": cannot open"),
+            std::string::npos)
+      << message(r);
   // A scan without shoulders.
   const fs::path scan = root_ / "scan-no-shoulder";
   fs::copy(root_ / "scan", scan);
