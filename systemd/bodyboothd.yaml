@@ -5,6 +5,12 @@
 # Names this booth in its scan packages and in the host's logs.
 appliance_id: booth-1
 
+# The calibration of this booth's cameras, as `bodybooth-host calibrate` printed it
+# ("calibration_id: sha256:…"). Each scan carries it (and the digest of this file); the host
+# flags a scan made with another calibration than its own. Set it again after every
+# calibration: `bodybooth-host booth booth-1 set calibration_id sha256:…`.
+calibration_id: ""
+
 # Where finished scan packages wait for the uplink (required). Each scan is written to
 # .incoming-<id> and renamed into place when complete, so a reader never sees half a scan.
 spool_dir: /var/spool/bodybooth

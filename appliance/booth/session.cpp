@@ -276,6 +276,7 @@ SessionResult ScanSession::runScan(SessionResult result) {
           return finish(Outcome::Cancelled, "");
         }
         manifest.scan_id = scan::newScanId();
+        pipeline::stamp(manifest, config_.pipeline.provenance);
         manifest.errors.push_back({stepOf(step) + " step", error});
         scan::writeManifest(work, manifest);
         result.scan_dir = spool(work, manifest.scan_id);

@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "common/config/yaml_reader.hpp"
+#include "common/sys/digest.hpp"
 
 namespace bodybooth::daemon {
 
@@ -173,6 +174,7 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   DaemonConfig c;
   r.section(r.parse(text), "", [&](config::Section& root) {
     root.get("appliance_id", c.appliance_id);
+    root.get("calibration_id", c.session.pipeline.provenance.calibration_id);
     std::string spool;
     root.get("spool_dir", spool);
     c.session.spool_dir = spool;
@@ -203,6 +205,8 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   } catch (const std::invalid_argument& e) {
     r.fail(e.what());
   }
+  c.session.pipeline.provenance.appliance_id = c.appliance_id;
+  c.session.pipeline.provenance.config_digest = sys::sha256Digest(text);
   return c;
 }
 

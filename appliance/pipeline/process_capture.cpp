@@ -122,6 +122,12 @@ CaptureImages loadCapture(const fs::path& capture_dir, std::vector<scan::StepErr
   return c;
 }
 
+void stamp(scan::Manifest& manifest, const Provenance& provenance) {
+  manifest.appliance_id = provenance.appliance_id;
+  manifest.calibration_id = provenance.calibration_id;
+  manifest.config_digest = provenance.config_digest;
+}
+
 scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_dir,
                               const PipelineOptions& options,
                               std::vector<scan::StepError> load_errors) {
@@ -130,6 +136,7 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   scan::Manifest manifest;
   manifest.scan_id = scan::newScanId();
   manifest.created_utc = utcNow();
+  stamp(manifest, options.provenance);
   manifest.errors = std::move(load_errors);
 
   std::map<ViewId, ViewOutcome> outcomes;

@@ -19,7 +19,17 @@
 
 namespace bodybooth::pipeline {
 
+// Who made a scan and with what, written into its manifest for the host to check: the
+// booth's id (its certificate's name), the id of the camera calibration the booth was set up
+// with (what `bodybooth-host calibrate` printed), and the digest of its configuration.
+struct Provenance {
+  std::string appliance_id;
+  std::string calibration_id;
+  std::string config_digest;
+};
+
 struct PipelineOptions {
+  Provenance provenance;
   vision::SegmentationOptions segmentation;
   vision::SilhouetteOptions silhouette;
   vision::JointOptions joints;
@@ -37,6 +47,9 @@ struct CaptureImages {
   // manifest flags them `chroma_subsampled`.
   std::set<scan::ViewId> chroma_subsampled;
 };
+
+// Fills the manifest's appliance_id, calibration_id and config_digest.
+void stamp(scan::Manifest& manifest, const Provenance& provenance);
 
 // Reads a capture directory laid out like shared/data/booth-s1/images. Unreadable files are
 // left empty and reported in `errors` ("front view: load: …").

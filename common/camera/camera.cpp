@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/sys/digest.hpp"
+
 namespace bodybooth::camera {
 namespace {
 
@@ -161,13 +163,28 @@ std::map<std::string, Camera> camerasFromJson(std::string_view text, std::string
   return cameras;
 }
 
-std::map<std::string, Camera> readCameras(const std::filesystem::path& path) {
+namespace {
+std::string readCameraFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw CameraFileError(path.string() + ": cannot open the camera file");
   std::ostringstream text;
   text << in.rdbuf();
-  return camerasFromJson(text.str(), path.string());
+  return text.str();
+}
+}  // namespace
+
+std::map<std::string, Camera> readCameras(const std::filesystem::path& path) {
+  return camerasFromJson(readCameraFile(path), path.string());
+}
+
+std::string calibrationIdFromJson(std::string_view text, std::string_view origin) {
+  camerasFromJson(text, origin);  // a valid camera file, or its error
+  return sys::sha256Digest(nlohmann::json::parse(text)["cameras"].dump());
+}
+
+std::string readCalibrationId(const std::filesystem::path& path) {
+  return calibrationIdFromJson(readCameraFile(path), path.string());
 }
 
 }  // namespace bodybooth::camera

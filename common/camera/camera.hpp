@@ -52,5 +52,10 @@ struct Camera {
 // Parses and validates a camera file; `origin` (the path) starts every error message.
 std::map<std::string, Camera> camerasFromJson(std::string_view text, std::string_view origin);
 std::map<std::string, Camera> readCameras(const std::filesystem::path& path);
+// Names a calibration: the digest of its cameras' parameters (sys::sha256Digest of the file's
+// "cameras" object, keys in order), the same for the same calibration however the file is
+// laid out. Booths carry it in each scan (their `calibration_id`); throws CameraFileError.
+std::string calibrationIdFromJson(std::string_view text, std::string_view origin);
+std::string readCalibrationId(const std::filesystem::path& path);
 
 }  // namespace bodybooth::camera

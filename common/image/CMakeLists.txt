@@ -1,3 +1,2 @@
-find_package(JPEG REQUIRED)
 bodybooth_library(bodybooth_image SOURCES chroma.cpp image_file.cpp
                   DEPS bodybooth::opencv JPEG::JPEG)

@@ -1,1 +1,1 @@
-bodybooth_library(bodybooth_sys SOURCES memory.cpp)
+bodybooth_library(bodybooth_sys SOURCES memory.cpp digest.cpp DEPS OpenSSL::Crypto)

@@ -72,7 +72,8 @@ std::string summaryLine(const pipeline::ScanReport& r) {
 // progress bar on stderr when that is a terminal. Returns the number of failed scans.
 int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_path, int jobs) {
   const auto cameras = camera::readCameras(cameras_path);
-  const pipeline::ReconstructOptions options;
+  pipeline::ReconstructOptions options;
+  options.calibration_id = camera::readCalibrationId(cameras_path);
   const bool bar = isatty(STDERR_FILENO) != 0;
   std::atomic<size_t> next{0};
   std::mutex io;
@@ -87,6 +88,8 @@ int reconstructAll(const std::vector<fs::path>& dirs, const fs::path& cameras_pa
       if (bar)
         std::fprintf(stderr, "\r\033[K");
       std::printf("%s\n", summaryLine(r).c_str());
+      for (const std::string& f : r.flags)
+        std::printf("       flagged: %s\n", f.c_str());
       std::fflush(stdout);
       if (bar) {
         constexpr int kWidth = 30;
@@ -197,6 +200,8 @@ int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
   for (const auto& s : r.scans()) {
     std::printf("%s  %-12s  %-14s  %s\n", s.scan_id().c_str(), s.booth_id().c_str(),
                 s.status().c_str(), s.error().c_str());
+    if (!s.flags().empty())
+      std::printf("    flagged: %s\n", s.flags().c_str());
   }
   if (req.has_booth()) {
     if (!r.message().empty())
@@ -348,7 +353,10 @@ int main(int argc, char** argv) {
       for (const auto& c : cameras)
         report(c);
       scan::writeFileAtomic(out, calib::camerasJson(cameras));
-      std::printf("cameras written to %s\n", fs::absolute(out).string().c_str());
+      std::printf(
+          "cameras written to %s\ncalibration_id: %s (set it in each booth's "
+          "bodyboothd.yaml)\n",
+          fs::absolute(out).string().c_str(), camera::readCalibrationId(out).c_str());
     }
     if (*track) {
       track_req.smooth = !raw_angles;

@@ -111,6 +111,30 @@ Eigen::Affine3d armMirror(const recon::Body& body, const std::string& side) {
   return m;
 }
 
+// Who made the scan and with what, against what the host knows.
+std::vector<std::string> provenanceFlags(const scan::Manifest& m, const ReconstructOptions& o) {
+  std::vector<std::string> flags;
+  if (!o.booth_id.empty() && m.appliance_id != o.booth_id) {
+    flags.push_back(m.appliance_id.empty()
+                        ? "provenance: the scan does not name the booth that made it (booth " +
+                              o.booth_id + " delivered it)"
+                        : "provenance: the scan says booth \"" + m.appliance_id +
+                              "\" made it, but booth \"" + o.booth_id + "\" delivered it");
+  }
+  if (!o.calibration_id.empty() && m.calibration_id != o.calibration_id) {
+    flags.push_back(
+        m.calibration_id.empty()
+            ? "provenance: the scan does not name the calibration its booth was set up with "
+              "(the host's is " +
+                  o.calibration_id + ")"
+            : "provenance: the scan was made with calibration " + m.calibration_id +
+                  " but the host's cameras are " + o.calibration_id +
+                  ": the model may be distorted (calibrate again, or set the booth's "
+                  "calibration_id)");
+  }
+  return flags;
+}
+
 // The manifest, the three views the reconstruction reads, and their cameras.
 struct LoadedScan {
   scan::Manifest manifest;
@@ -179,6 +203,8 @@ ScanReport reconstructScan(const fs::path& dir,
     const camera::Camera& front = loaded.front;
     const camera::Camera& side = loaded.side;
     const recon::BodyInput& input = loaded.input;
+    report.flags = provenanceFlags(manifest, options);
+    report.notes.insert(report.notes.end(), report.flags.begin(), report.flags.end());
     exporter::TextureInput texture_in;
     if (options.textured) {
       texture_in.front = {loadColour(dir, manifest, scan::ViewId::Front, input.front),

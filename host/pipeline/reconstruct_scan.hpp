@@ -24,7 +24,10 @@ struct ScanReport {
   // written is removed again.
   bool transient = false;
   std::vector<std::string> written;  // files written into dir, even on failure
-  std::vector<std::string> notes;    // e.g. "untextured: …"
+  std::vector<std::string> notes;    // e.g. "untextured: …"; the flags too
+  // What does not add up about who made the scan and with what ("provenance: …"): the
+  // model is made all the same, and the flags say why it may not be trusted.
+  std::vector<std::string> flags;
   recon::Measurements measurements;  // valid when ok
   double iou_front = 0;              // model vs input silhouette, torso, head and arms
   double iou_side = 0;
@@ -36,6 +39,10 @@ struct ReconstructOptions {
   exporter::TextureOptions texture;
   bool textured = true;  // texture-map when the scan carries colour images
   bool previews = true;
+  // Checked against the manifest when set: the host's calibration (camera::readCalibrationId)
+  // and the booth that delivered the scan (its certificate's name).
+  std::string calibration_id;
+  std::string booth_id;
 };
 
 // The body of a scan alone (no files written), for animation and tracking overlays.

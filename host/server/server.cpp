@@ -37,8 +37,10 @@ Server::Server(ServerConfig config, ScanStore& store)
       acceptor_(io_),
       store_pool_(2),
       store_retry_(config_.retry_first) {
-  if (config_.workers > 0)
+  if (config_.workers > 0) {
     cameras_ = camera::readCameras(config_.cameras);
+    calibration_id_ = camera::readCalibrationId(config_.cameras);
+  }
   const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config_.listen_address),
                                          config_.port);
   try {
@@ -304,6 +306,7 @@ asio::awaitable<void> Server::serveControl(asio::local::stream_protocol::socket 
         s->set_status(r.status);
         s->set_error(r.error);
         s->set_received_unix_ms(r.received_unix_ms);
+        s->set_flags(r.flags);
       }
     } else if (in.control_request().has_booth()) {
       reply = co_await relay(in.control_request().booth());
@@ -388,6 +391,7 @@ void Server::pause(std::chrono::milliseconds wait) {
 void Server::reconstructLoop() {
   pipeline::ReconstructOptions options;
   options.textured = config_.textured;
+  options.calibration_id = calibration_id_;
   // A store whose index cannot be written (disk full, read-only) is tried again, the wait
   // doubling up to this; the process never ends on it.
   constexpr std::chrono::milliseconds kIndexRetryMax{30000};
@@ -430,8 +434,12 @@ void Server::reconstructLoop() {
       }
       continue;
     }
+    options.booth_id = next->booth_id;
     const pipeline::ScanReport r =
         pipeline::reconstructScan(store_.dirOf(next->scan_id), cameras_, options);
+    std::string flags;
+    for (const std::string& f : r.flags)
+      flags += (flags.empty() ? "" : "; ") + f;
     // The outcome is recorded however long the index takes to come back; a host stopped
     // meanwhile finds the scan "reconstructing" at its next start and does it again.
     const auto wait =
@@ -441,11 +449,14 @@ void Server::reconstructLoop() {
         if (r.transient)
           store_.retryLater(next->scan_id, r.error, wait);
         else
-          store_.finish(next->scan_id, r.ok, r.error);
+          store_.finish(next->scan_id, r.ok, r.error, flags);
         break;
       } catch (const StoreError& e) {
         indexFault(e, "scan " + next->scan_id + ": recording its outcome");
       }
+    }
+    for (const std::string& f : r.flags) {
+      BB_LOG(server, Warning) << "scan " << next->scan_id << " flagged: " << f;
     }
     if (r.ok) {
       BB_LOG(server, Info) << "scan " << next->scan_id << " reconstructed in " << r.seconds

@@ -61,6 +61,7 @@ class Server {
   ServerConfig config_;
   ScanStore& store_;
   std::map<std::string, camera::Camera> cameras_;
+  std::string calibration_id_;  // the cameras' (camera::readCalibrationId)
   asio::io_context io_;
   asio::ssl::context tls_;
   asio::ip::tcp::acceptor acceptor_;

@@ -53,9 +53,16 @@ class Statement {
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
   sqlite3_stmt* raw() const { return stmt_; }
   ScanRecord record() const {
-    ScanRecord r{text(0), text(1), text(2), text(3), integer(4), integer(5)};
+    ScanRecord r;
+    r.scan_id = text(0);
+    r.booth_id = text(1);
+    r.status = text(2);
+    r.error = text(3);
+    r.received_unix_ms = integer(4);
+    r.bytes = integer(5);
     r.attempts = static_cast<int>(integer(6));
     r.retry_unix_ms = integer(7);
+    r.flags = text(8);
     return r;
   }
 
@@ -65,7 +72,7 @@ class Statement {
 };
 
 constexpr const char* kColumns =
-    "scan_id, booth_id, status, error, received_unix_ms, bytes, attempts, retry_unix_ms";
+    "scan_id, booth_id, status, error, received_unix_ms, bytes, attempts, retry_unix_ms, flags";
 
 }  // namespace
 
@@ -91,7 +98,8 @@ ScanStore::ScanStore(fs::path root) : root_(std::move(root)) {
       " scan_id TEXT PRIMARY KEY, booth_id TEXT NOT NULL, status TEXT NOT NULL,"
       " error TEXT NOT NULL DEFAULT '', received_unix_ms INTEGER NOT NULL,"
       " bytes INTEGER NOT NULL, finished_unix_ms INTEGER,"
-      " attempts INTEGER NOT NULL DEFAULT 0, retry_unix_ms INTEGER NOT NULL DEFAULT 0)");
+      " attempts INTEGER NOT NULL DEFAULT 0, retry_unix_ms INTEGER NOT NULL DEFAULT 0,"
+      " flags TEXT NOT NULL DEFAULT '')");
   migrate();
   recover();
 }
@@ -122,6 +130,8 @@ void ScanStore::migrate() {
     exec("ALTER TABLE scans ADD COLUMN attempts INTEGER NOT NULL DEFAULT 0");
   if (!columns.contains("retry_unix_ms"))
     exec("ALTER TABLE scans ADD COLUMN retry_unix_ms INTEGER NOT NULL DEFAULT 0");
+  if (!columns.contains("flags"))
+    exec("ALTER TABLE scans ADD COLUMN flags TEXT NOT NULL DEFAULT ''");
 }
 
 void ScanStore::recover() {
@@ -243,14 +253,17 @@ std::optional<ScanRecord> ScanStore::claimNext() {
   return r;
 }
 
-void ScanStore::finish(const std::string& scan_id, bool ok, const std::string& error) {
+void ScanStore::finish(const std::string& scan_id, bool ok, const std::string& error,
+                       const std::string& flags) {
   std::lock_guard lock(db_mutex_);
   Statement q(db_,
-              "UPDATE scans SET status = ?, error = ?, finished_unix_ms = ? WHERE scan_id = ?");
+              "UPDATE scans SET status = ?, error = ?, flags = ?, finished_unix_ms = ?"
+              " WHERE scan_id = ?");
   q.bind(1, std::string(ok ? "done" : "failed"))
       .bind(2, error)
-      .bind(3, nowUnixMs())
-      .bind(4, scan_id);
+      .bind(3, flags)
+      .bind(4, nowUnixMs())
+      .bind(5, scan_id);
   q.step();
 }
 

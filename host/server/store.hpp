@@ -36,6 +36,7 @@ struct ScanRecord {
   int64_t bytes = 0;
   int attempts = 0;  // reconstructions started
   int64_t retry_unix_ms = 0;
+  std::string flags;  // the reconstruction's provenance flags, "; "-separated
 };
 
 enum class PutResult { Stored, AlreadyStored };
@@ -50,7 +51,7 @@ class ScanStore {
   // Opens (or creates) the store and recovers from a crash: half-written packages are
   // removed, scans renamed into place but not yet indexed are indexed, and scans left
   // "reconstructing" go back to "received". An index from an earlier version gains the
-  // retry columns.
+  // columns added since.
   explicit ScanStore(std::filesystem::path root);
   ~ScanStore();
   ScanStore(const ScanStore&) = delete;
@@ -64,7 +65,8 @@ class ScanStore {
   // The oldest scan that is "received" or "retrying" and due, now marked "reconstructing";
   // nothing when there is none.
   std::optional<ScanRecord> claimNext();
-  void finish(const std::string& scan_id, bool ok, const std::string& error);
+  void finish(const std::string& scan_id, bool ok, const std::string& error,
+              const std::string& flags = "");
   // The attempt met a transient fault: "retrying", due again `delay` from now.
   void retryLater(const std::string& scan_id, const std::string& error,
                   std::chrono::milliseconds delay);

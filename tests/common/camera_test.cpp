@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -73,6 +75,18 @@ TEST(CameraFileTest, ReadsWhatCalibrateWrites) {
   EXPECT_EQ(c.height, 960);
   EXPECT_DOUBLE_EQ(c.distortion[0], 0.01);
   EXPECT_NEAR((c.centre() - Vec3(0, -3.3, 1.3)).norm(), 0, 1e-12);
+}
+
+// A calibration's id is its cameras' digest: the same however the file is laid out, another
+// for any other parameter.
+TEST(CameraFileTest, TheCalibrationIdNamesTheParameters) {
+  const std::string id = calibrationIdFromJson(kGood, "a");
+  EXPECT_EQ(id.substr(0, 7), "sha256:");
+  EXPECT_EQ(calibrationIdFromJson(nlohmann::json::parse(kGood).dump(2), "b"), id);
+  std::string moved = kGood;
+  moved.replace(moved.find("1.3, 3.3"), 8, "1.3, 3.4");
+  EXPECT_NE(calibrationIdFromJson(moved, "c"), id);
+  EXPECT_THROW(calibrationIdFromJson("{}", "d"), CameraFileError);
 }
 
 TEST(CameraFileTest, RejectsForeignAndMalformedFiles) {

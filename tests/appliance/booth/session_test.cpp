@@ -27,6 +27,7 @@ class SessionTest : public ::testing::Test {
     fs::remove_all(spool_);
     config_.spool_dir = spool_;
     config_.countdown = 500ms;
+    config_.pipeline.provenance = {"booth-3", "sha256:cafe", "sha256:f00d"};
   }
   void TearDown() override {
     if (!HasFailure())
@@ -64,6 +65,9 @@ TEST_F(SessionTest, AWholeScanIsSpooled) {
   const scan::Manifest m = scan::readManifest(r.scan_dir);
   EXPECT_TRUE(m.ok());
   EXPECT_EQ(r.scan_dir.filename(), m.scan_id);
+  EXPECT_EQ(m.appliance_id, "booth-3");
+  EXPECT_EQ(m.calibration_id, "sha256:cafe");
+  EXPECT_EQ(m.config_digest, "sha256:f00d");
   for (const char* raw :
        {"background_front.jpg", "tpose_side.jpg", "joint_front.jpg", "armsside_front.jpg"})
     EXPECT_TRUE(fs::exists(r.scan_dir / "raw" / raw)) << raw;
@@ -127,6 +131,7 @@ TEST_F(SessionTest, ACameraThatNeverDeliversFailsTheStepAndKeepsTheScan) {
   const scan::Manifest m = scan::readManifest(r.scan_dir);
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.errors[0].step, "joint step");
+  EXPECT_EQ(m.appliance_id, "booth-3") << "a failed scan says who made it too";
 }
 
 TEST_F(SessionTest, AFailedPoseCheckRepromptsThatStep) {

@@ -3,6 +3,7 @@
 #include "appliance/daemon/config.hpp"
 
 #include "appliance/daemon/parameters.hpp"
+#include "common/sys/digest.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,21 @@ TEST(DaemonConfigTest, TheShippedFileIsValid) {
   EXPECT_EQ(c.session.max_retries, 2);
   EXPECT_EQ(c.script_presses_ms, std::vector<int>{1000});
   EXPECT_EQ(c.prompts.at("joint"), "");
+}
+
+// Each scan names its booth, the booth's calibration and the digest of its configuration.
+TEST(DaemonConfigTest, TheScansProvenanceComesFromTheConfiguration) {
+  const std::string text = "appliance_id: booth-7\ncalibration_id: sha256:abcd\nspool_dir: /s\n";
+  const pipeline::Provenance p = parseConfig(text, "x").session.pipeline.provenance;
+  EXPECT_EQ(p.appliance_id, "booth-7");
+  EXPECT_EQ(p.calibration_id, "sha256:abcd");
+  EXPECT_EQ(p.config_digest, sys::sha256Digest(text));
+  EXPECT_NE(
+      parseConfig(text + "keep_colour: false\n", "x").session.pipeline.provenance.config_digest,
+      p.config_digest);
+  // SHA-256 of "abc" (FIPS 180-2's example).
+  EXPECT_EQ(sys::sha256Digest("abc"),
+            "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
 TEST(DaemonConfigTest, ValuesAreRead) {

@@ -59,6 +59,46 @@ TEST_F(BadScanTest, TheGoodScanWorks) {
   EXPECT_TRUE(r.ok) << r.error;
 }
 
+// A scan that another booth than its own delivered, or made with another calibration than
+// the host's, is reconstructed and flagged, the flags among the measurements' notes.
+TEST_F(BadScanTest, ProvenanceThatDoesNotAddUpIsFlagged) {
+  const fs::path dir = root_ / "provenance";
+  fs::remove_all(dir);
+  fs::copy(root_ / "good", dir);
+  scan::Manifest m = scan::readManifest(dir);
+  m.appliance_id = "booth-1";
+  m.calibration_id = "sha256:1111";
+  scan::writeManifest(dir, m);
+  ReconstructOptions options;
+  options.booth_id = "booth-1";
+  options.calibration_id = "sha256:1111";
+  ScanReport r = reconstructScan(dir, cameras_, options);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.flags.empty());
+
+  options.booth_id = "booth-2";
+  options.calibration_id = "sha256:2222";
+  r = reconstructScan(dir, cameras_, options);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.flags.size(), 2u);
+  EXPECT_EQ(r.flags[0],
+            "provenance: the scan says booth \"booth-1\" made it, but booth \"booth-2\" "
+            "delivered it");
+  EXPECT_NE(r.flags[1].find("made with calibration sha256:1111 but the host's cameras are "
+                            "sha256:2222"),
+            std::string::npos)
+      << r.flags[1];
+  std::ifstream in(dir / "measurements.json");
+  const std::string json((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(json.find("delivered it"), std::string::npos);
+
+  m.calibration_id.clear();
+  scan::writeManifest(dir, m);
+  r = reconstructScan(dir, cameras_, options);
+  ASSERT_EQ(r.flags.size(), 2u);
+  EXPECT_NE(r.flags[1].find("does not name the calibration"), std::string::npos) << r.flags[1];
+}
+
 TEST_F(BadScanTest, WithoutColourImagesTheModelIsUntexturedAndSaysSo) {
   const fs::path dir = root_ / "private";
   fs::remove_all(dir);
