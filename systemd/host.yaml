@@ -35,6 +35,12 @@ control_socket: /run/bodybooth/host.sock
 # A booth silent this long (booths send a heartbeat every few seconds) is disconnected.
 idle_timeout_ms: 15000
 
+# Booth links open at once, in all and from one address; more are refused before any TLS.
+# A peer may send only small frames until it has said which booth it is (its certificate's
+# name), so each stranger's connection costs the host little memory.
+max_connections: 256
+max_connections_per_address: 16
+
 # When the host's own storage or memory fails (the store full or read-only), a scan being
 # reconstructed is kept "retrying" and tried again after retry_first_ms, the wait doubling up
 # to retry_max_ms (also across restarts); booths are told to come back after the same waits.

@@ -35,6 +35,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void fail(const std::string& reason);
   void close(const std::string& reason);
 
+  // The limits of the frames read from now on (a server allows large frames only once the
+  // peer has said who it is).
+  void setLimits(const wire::Limits& limits) { limits_ = limits; }
+
   bool open() const { return open_; }
   TlsStream& stream() { return stream_; }
   const std::string& peer() const { return peer_; }  // the certificate's CN, after handshake

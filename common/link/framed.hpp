@@ -3,6 +3,7 @@
 
 #include <utility>  // before Asio: Boost 1.74 with GCC 12 in C++20 (DESIGN.md)
 
+#include <algorithm>
 #include <boost/asio/awaitable.hpp>
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/read.hpp>
@@ -14,13 +15,25 @@
 
 namespace bodybooth::link {
 
-// Throws wire::WireError for a bad frame, boost::system::system_error for the stream.
+// Throws wire::WireError for a bad frame, boost::system::system_error for the stream. The
+// body's memory is reserved for the length the header claims but touched (made resident) only
+// as the bytes arrive, a mebibyte at a time: a peer that announces a large frame and sends
+// little costs little.
 template <typename Stream>
 boost::asio::awaitable<wire::v1::Frame> readFrame(Stream& stream, const wire::Limits& limits) {
+  constexpr size_t kChunk = 1u << 20;
   wire::Header header;
   co_await boost::asio::async_read(stream, boost::asio::buffer(header), boost::asio::use_awaitable);
-  std::vector<uint8_t> body(wire::decodeHeader(header, limits));
-  co_await boost::asio::async_read(stream, boost::asio::buffer(body), boost::asio::use_awaitable);
+  const size_t length = wire::decodeHeader(header, limits);
+  std::vector<uint8_t> body;
+  body.reserve(length);
+  while (body.size() < length) {
+    const size_t have = body.size();
+    body.resize(std::min(length, have + kChunk));
+    co_await boost::asio::async_read(stream,
+                                     boost::asio::buffer(body.data() + have, body.size() - have),
+                                     boost::asio::use_awaitable);
+  }
   co_return wire::decodeBody(body);
 }
 

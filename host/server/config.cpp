@@ -40,6 +40,13 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     root.get("exit_after_scans", c.exit_after_scans);
     if (c.exit_after_scans < 0)
       root.fail("exit_after_scans", "exit_after_scans must be 0 (serve) or a positive count");
+    root.get("max_connections", c.max_connections);
+    if (c.max_connections < 1)
+      root.fail("max_connections", "max_connections must be at least 1");
+    root.get("max_connections_per_address", c.max_connections_per_address);
+    if (c.max_connections_per_address < 1 || c.max_connections_per_address > c.max_connections)
+      root.fail("max_connections_per_address",
+                "max_connections_per_address must be 1 … max_connections");
     root.millis("retry_first_ms", c.retry_first);
     if (c.retry_first.count() < 10)
       root.fail("retry_first_ms", "retry_first_ms must be at least 10");

@@ -26,6 +26,10 @@ struct ServerConfig {
   bool textured = true;                           // texture-map scans that carry colour images
   std::filesystem::path control_socket;           // local control socket ("" = none)
   std::chrono::milliseconds idle_timeout{15000};  // a booth silent this long is dropped
+  // Booth links open at once, in all and from one address (more are refused at once, before
+  // any TLS): a stranger cannot make the host hold more than that many connections' memory.
+  int max_connections = 256;
+  int max_connections_per_address = 16;
   int exit_after_scans = 0;  // 0 = serve until stopped; N = stop after N reconstructions
   // A scan whose reconstruction met a fault of the host's (storage, memory) is tried again
   // after retry_first, the wait doubling per attempt up to retry_max; a booth whose package

@@ -22,6 +22,8 @@ namespace v1 = wire::v1;
 namespace {
 // A tracking run whose booth sends no frame (nor its end) for this long is given up.
 constexpr std::chrono::seconds kTrackingSilence{30};
+// Frames from a peer that has not yet been identified: a hello is a few dozen bytes.
+constexpr wire::Limits kBeforeHello{.max_frame_bytes = 64u << 10};
 }  // namespace
 
 struct Server::Booth {
@@ -114,19 +116,40 @@ asio::awaitable<void> Server::accept() {
   while (!stopping_) {
     asio::ip::tcp::socket socket = co_await acceptor_.async_accept(use_awaitable);
     boost::system::error_code ec;
+    const auto ep = socket.remote_endpoint(ec);
+    if (ec)
+      continue;  // gone already
+    const std::string address = ep.address().to_string();
+    // Bounded before the TLS handshake costs anything: in all, and per address.
+    if (connections_ >= config_.max_connections ||
+        per_address_[address] >= config_.max_connections_per_address) {
+      BB_LOG(server, Warning) << "connection from " << address << " refused: "
+                              << (connections_ >= config_.max_connections
+                                      ? std::to_string(connections_) + " connections in all"
+                                      : std::to_string(per_address_[address]) +
+                                            " connections from that address")
+                              << " already";
+      socket.close(ec);
+      continue;
+    }
     socket.set_option(asio::ip::tcp::no_delay(true), ec);
+    // Until it has said who it is, a peer may send only small frames.
     auto conn = std::make_shared<link::Connection>(link::TlsStream(std::move(socket), tls_),
-                                                   wire::Limits{}, config_.idle_timeout);
+                                                   kBeforeHello, config_.idle_timeout);
     asio::co_spawn(io_, serve(conn), asio::detached);
   }
 }
 
 asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
-  std::string remote = "?";
+  std::string remote = "?", address;
   boost::system::error_code ec;
   const auto ep = conn->stream().lowest_layer().remote_endpoint(ec);
-  if (!ec)
-    remote = ep.address().to_string() + ":" + std::to_string(ep.port());
+  if (!ec) {
+    address = ep.address().to_string();
+    remote = address + ":" + std::to_string(ep.port());
+  }
+  ++connections_;
+  ++per_address_[address];
   std::shared_ptr<Booth> booth;
   const std::string why = co_await conn->run(asio::ssl::stream_base::server, [&, this](
                                                                                  v1::Frame& frame) {
@@ -146,6 +169,7 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
         old->second->conn->close("replaced by a new connection from the same booth");
       booth = std::make_shared<Booth>(Booth{id, conn});
       booths_[id] = booth;
+      conn->setLimits(wire::Limits{});  // scan packages from here on
       v1::Frame welcome;
       welcome.mutable_welcome()->set_host_id(config_.host_id);
       welcome.mutable_welcome()->set_software(std::string("bodybooth-host ") + BODYBOOTH_VERSION);
@@ -155,6 +179,11 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
     }
     onFrame(booth, frame);
   });
+  // (Not in a destructor: a server destroyed with links open destroys this frame after the
+  // counts.)
+  --connections_;
+  if (--per_address_[address] <= 0)
+    per_address_.erase(address);
   if (booth) {
     if (auto it = booths_.find(booth->id); it != booths_.end() && it->second == booth)
       booths_.erase(it);

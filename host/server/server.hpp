@@ -69,6 +69,8 @@ class Server {
   std::chrono::milliseconds store_retry_;  // a booth's wait when its package cannot be stored
   uint16_t port_ = 0;
   std::map<std::string, std::shared_ptr<Booth>> booths_;  // by booth id (io thread only)
+  int connections_ = 0;                                   // open booth links (io thread only)
+  std::map<std::string, int> per_address_;                // of them, by peer address
   std::optional<asio::local::stream_protocol::acceptor> control_;
   std::map<uint64_t, PendingReply*> pending_;  // by request id (io thread only)
   uint64_t next_request_ = 0;

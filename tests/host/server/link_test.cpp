@@ -96,7 +96,7 @@ TEST_F(LinkTest, WrongPeersAndBadFramesAreRefusedWhileAGoodBoothIsServed) {
   huge[9] = huge[10] = huge[11] = 0;
   EXPECT_EQ(rawClient("pki", "booth-2", huge),
             "error: frame header: body of 2130706432 bytes "
-            "exceeds the 100663296-byte limit");
+            "exceeds the 65536-byte limit");
 
   // A package the host cannot store is rejected, naming why; the link stays up.
   v1::Frame pkg;
@@ -107,6 +107,74 @@ TEST_F(LinkTest, WrongPeersAndBadFramesAreRefusedWhileAGoodBoothIsServed) {
   ASSERT_TRUE(waitFor([&] { return up.stats().uploaded == 1; })) << up.stats().last_error;
   EXPECT_EQ(up.stats().connections, 1) << "the good booth's link was never dropped";
   EXPECT_EQ(store_->list().size(), 1u);
+}
+
+// The host's resident memory, in bytes.
+size_t residentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  size_t pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+}
+
+// Strangers with valid certificates announcing huge frames: before they say who they are
+// only small frames are read, and an identified booth's frame costs what it has sent, not
+// what it announced. Eight such connections cost the host (this process) under 64 MB.
+TEST_F(LinkTest, StrangersAnnouncingHugeFramesCostTheHostLittle) {
+  asio::io_context io;
+  asio::ssl::context ctx(asio::ssl::context::tls_client);
+  ctx.load_verify_file((root_ / "pki/ca.crt").string());
+  ctx.use_certificate_chain_file((root_ / "pki/booth-2.crt").string());
+  ctx.use_private_key_file((root_ / "pki/booth-2.key").string(), asio::ssl::context::pem);
+  ctx.set_verify_mode(asio::ssl::verify_peer);
+  v1::Frame hb;
+  hb.mutable_heartbeat()->set_sent_unix_ms(1);
+  std::string announce = frame(hb).substr(0, wire::kHeaderBytes);
+  const uint32_t claimed = 90u << 20;
+  for (int i = 0; i < 4; ++i)
+    announce[8 + i] = static_cast<char>((claimed >> (8 * (3 - i))) & 0xFF);
+  const std::string some(4u << 20, 'x');
+
+  const size_t before = residentBytes();
+  std::vector<std::unique_ptr<link::TlsStream>> links;
+  auto open = [&](const std::string& bytes) {
+    auto s = std::make_unique<link::TlsStream>(io, ctx);
+    boost::system::error_code ec;
+    s->lowest_layer().connect({asio::ip::make_address("127.0.0.1"), server_->port()}, ec);
+    ASSERT_FALSE(ec) << ec.message();
+    s->handshake(asio::ssl::stream_base::client, ec);
+    ASSERT_FALSE(ec) << ec.message();
+    asio::write(*s, asio::buffer(bytes), ec);  // a refused stranger's link may be gone already
+    links.push_back(std::move(s));
+  };
+  for (int i = 0; i < 7; ++i)
+    open(announce + some);                          // before any hello
+  open(frame(hello("booth-2")) + announce + some);  // identified, then a frame never finished
+  std::this_thread::sleep_for(500ms);
+  const size_t after = residentBytes();
+  EXPECT_LT(after - std::min(after, before), 64u << 20)
+      << "from " << before / 1e6 << " MB to " << after / 1e6 << " MB";
+  EXPECT_EQ(rawClient("pki", "booth-1", frame(hello("booth-1"))), "welcome") << "still serving";
+}
+
+// More links than allowed from one address are refused before any TLS; the others go on.
+TEST_F(LinkTest, LinksFromOneAddressAreBounded) {
+  stopServer();
+  server::ServerConfig c = serverConfig();
+  c.max_connections_per_address = 2;
+  startServer(c);
+  spoolScan(dir_ / "spool");
+  uplink::Uplink up(boothConfig("booth-1", dir_ / "spool"), nullptr);
+  up.start();
+  ASSERT_TRUE(waitFor([&] { return up.stats().uploaded == 1; })) << up.stats().last_error;
+  EXPECT_EQ(rawClient("pki", "booth-2", frame(hello("booth-2"))), "welcome");
+  // The booth's link and one stranger's held open: the next one is refused at once.
+  asio::io_context io;
+  asio::ip::tcp::socket held(io);
+  held.connect({asio::ip::make_address("127.0.0.1"), server_->port()});
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(rawClient("pki", "booth-2", frame(hello("booth-2"))).substr(0, 10), "handshake:");
+  EXPECT_TRUE(up.stats().connected);
 }
 
 // A booth's tracking run through the host's control socket: the frames the booth streams are
