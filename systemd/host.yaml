@@ -21,6 +21,9 @@ tls:
   ca: /etc/bodybooth/pki/ca.crt
   cert: /etc/bodybooth/pki/host-1.crt
   key: /etc/bodybooth/pki/host-1.key
+  # The revocation list (`bodybooth-certs revoke DIR NAME` writes DIR/crl.pem): a booth it
+  # lists is refused, and `systemctl reload bodybooth-host` closes its link if it is up.
+  # crl: /etc/bodybooth/pki/crl.pem
 
 # Scans reconstructed in parallel (each takes one core for about a second); 0 stores scans
 # only (reconstruct them later with `bodybooth-host reconstruct`).

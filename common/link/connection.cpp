@@ -1,5 +1,7 @@
 #include "common/link/connection.hpp"
 
+#include <openssl/ssl.h>
+#include <openssl/x509.h>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/detached.hpp>
 #include <boost/asio/redirect_error.hpp>
@@ -49,9 +51,14 @@ asio::awaitable<std::string> Connection::run(asio::ssl::stream_base::handshake_t
   } catch (const wire::WireError& e) {
     fail(e.what());
   } catch (const boost::system::system_error& e) {
-    close(e.code() == asio::error::eof || e.code() == asio::ssl::error::stream_truncated
-              ? "closed by the peer"
-              : e.code().message());
+    std::string why = e.code() == asio::error::eof || e.code() == asio::ssl::error::stream_truncated
+                          ? "closed by the peer"
+                          : e.code().message();
+    // Why the peer's certificate was refused (revoked, expired, another CA).
+    const long verified = SSL_get_verify_result(stream_.native_handle());
+    if (!handshaken_ && verified != X509_V_OK)
+      why += std::string(" (") + X509_verify_cert_error_string(verified) + ")";
+    close(why);
   }
   // A last Error frame is flushed by the writer, which then closes (the watchdog bounds it).
   if (open_ && close_after_flush_) {

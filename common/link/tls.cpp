@@ -1,10 +1,13 @@
 #include "common/link/tls.hpp"
 
 #include <openssl/err.h>
+#include <openssl/pem.h>
 #include <openssl/ssl.h>
 #include <openssl/x509.h>
 
+#include <cstdio>
 #include <fstream>
+#include <memory>
 
 namespace bodybooth::link {
 namespace {
@@ -16,6 +19,22 @@ std::string openSslReason() {
     ERR_error_string_n(e, text, sizeof(text));
   ERR_clear_error();
   return text;
+}
+
+struct CrlFree {
+  void operator()(X509_CRL* c) const { X509_CRL_free(c); }
+};
+using Crl = std::unique_ptr<X509_CRL, CrlFree>;
+
+Crl readCrl(const std::filesystem::path& path) {
+  FILE* f = std::fopen(path.c_str(), "r");
+  if (!f)
+    throw TlsError("TLS: " + path.string() + ": cannot read the revocation list");
+  Crl crl(PEM_read_X509_CRL(f, nullptr, nullptr, nullptr));
+  std::fclose(f);
+  if (!crl)
+    throw TlsError("TLS: " + path.string() + ": not a revocation list: " + openSslReason());
+  return crl;
 }
 
 void requireFile(const std::filesystem::path& path, const char* what) {
@@ -44,8 +63,22 @@ asio::ssl::context makeContext(const TlsFiles& files, bool server) {
     throw TlsError("TLS: " + files.key.string() + ": not a private key: " + openSslReason());
   if (SSL_CTX_check_private_key(native) != 1)
     throw TlsError("TLS: " + files.key.string() + " does not belong to " + files.cert.string());
+  if (!files.crl.empty()) {
+    // Checked with every peer's chain: its signature, its dates, and the peer's serial.
+    X509_STORE* store = SSL_CTX_get_cert_store(native);
+    if (X509_STORE_add_crl(store, readCrl(files.crl).get()) != 1)
+      throw TlsError("TLS: " + files.crl.string() + ": " + openSslReason());
+    X509_STORE_set_flags(store, X509_V_FLAG_CRL_CHECK);
+  }
   ctx.set_verify_mode(asio::ssl::verify_peer | asio::ssl::verify_fail_if_no_peer_cert);
   return ctx;
+}
+
+bool peerRevoked(TlsStream& stream, const std::filesystem::path& crl_file) {
+  const Crl crl = readCrl(crl_file);
+  X509* cert = SSL_get0_peer_certificate(stream.native_handle());
+  X509_REVOKED* entry = nullptr;
+  return cert && X509_CRL_get0_by_cert(crl.get(), &entry, cert) == 1;
 }
 
 std::string peerCommonName(TlsStream& stream) {

@@ -20,6 +20,9 @@ struct TlsFiles {
   std::filesystem::path ca;    // the CA that signed every booth and host certificate (PEM)
   std::filesystem::path cert;  // this side's certificate (PEM)
   std::filesystem::path key;   // its private key (PEM)
+  // The CA's revocation list (PEM, `bodybooth-certs revoke`): a peer whose certificate it
+  // lists is refused. Optional; once set, it must be there and current.
+  std::filesystem::path crl;
   bool operator==(const TlsFiles&) const = default;
 };
 
@@ -33,5 +36,9 @@ asio::ssl::context makeContext(const TlsFiles& files, bool server);
 
 // The CN of the peer's verified certificate ("" when there is none).
 std::string peerCommonName(TlsStream& stream);
+
+// Whether the CRL file lists the peer's certificate (a link that was up before the CRL was
+// loaded). Throws TlsError when the file cannot be read as a CRL.
+bool peerRevoked(TlsStream& stream, const std::filesystem::path& crl);
 
 }  // namespace bodybooth::link

@@ -220,21 +220,29 @@ int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
 
 int serveBooths(const fs::path& config_path) {
   // SIGTERM and SIGINT stop it; the pending scans stay "received" and are done next start.
-  // They are blocked before any thread starts, so that only the waiter below takes them.
+  // SIGHUP reads the TLS files again (a new revocation list). They are blocked before any
+  // thread starts, so that only the waiter below takes them.
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);  // a peer gone mid-write is an error code, not our end
   const server::ServerConfig config = server::loadServerConfig(config_path);
   server::ScanStore store(config.store_dir);
   server::Server srv(config, store);
   std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&stop_signals, &sig);
-    if (sig != 0)
+    for (;;) {
+      int sig = 0;
+      sigwait(&stop_signals, &sig);
+      if (sig == SIGHUP) {
+        srv.reload();
+        continue;
+      }
       srv.stop();
+      return;
+    }
   });
   std::printf("serving booths on %s:%u, scan store %s\n", config.listen_address.c_str(), srv.port(),
               fs::absolute(config.store_dir).string().c_str());

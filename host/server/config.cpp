@@ -24,6 +24,9 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
       t.requiredPath("ca", c.tls.ca);
       t.requiredPath("cert", c.tls.cert);
       t.requiredPath("key", c.tls.key);
+      std::string crl;
+      t.get("crl", crl);
+      c.tls.crl = crl;
     });
     if (!tls)
       r.fail("tls is required (ca, cert, key; see `bodybooth-certs`)");

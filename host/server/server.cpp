@@ -95,6 +95,36 @@ void Server::stop() {
   io_.stop();
 }
 
+void Server::reload() {
+  asio::post(io_, [this] { reloadTls(); });
+}
+
+void Server::reloadTls() {
+  try {
+    tls_ = link::makeContext(config_.tls, true);
+  } catch (const std::exception& e) {
+    BB_LOG(server, Error) << "reload: " << e.what() << "; the TLS files in use are kept";
+    return;
+  }
+  BB_LOG(server, Info) << "reload: TLS files read again"
+                       << (config_.tls.crl.empty()
+                               ? ""
+                               : ", revocation list " + config_.tls.crl.string());
+  if (config_.tls.crl.empty())
+    return;
+  for (const auto& [id, booth] : booths_) {
+    try {
+      if (link::peerRevoked(booth->conn->stream(), config_.tls.crl)) {
+        BB_LOG(server, Warning) << "booth " << id << ": its certificate is revoked; link closed";
+        booth->conn->fail("the booth's certificate is revoked");
+      }
+    } catch (const std::exception& e) {
+      BB_LOG(server, Error) << "reload: " << e.what();
+      return;
+    }
+  }
+}
+
 void Server::run() {
   for (int i = 0; i < config_.workers; ++i) {
     workers_.emplace_back([this] { reconstructLoop(); });

@@ -35,10 +35,15 @@ class Server {
 
   void run();   // until stop() (or exit_after_scans reconstructions)
   void stop();  // thread-safe and signal-safe to call from another thread
+  // Reads the TLS files again (a new revocation list, a renewed certificate) for the links
+  // from now on, and closes the links of booths the new list revokes. Thread-safe; a file
+  // that cannot be read keeps the running ones and is logged.
+  void reload();
   uint16_t port() const { return port_; }
 
  private:
   struct Booth;
+  void reloadTls();
   asio::awaitable<void> accept();
   asio::awaitable<void> serve(std::shared_ptr<link::Connection> conn);
   void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);

@@ -90,7 +90,7 @@ struct Host {
     c.port = 0;
     c.store_dir = dir;
     c.cameras = f.root / "cameras.json";
-    c.tls = {f.root / "pki/ca.crt", f.root / "pki/host-1.crt", f.root / "pki/host-1.key"};
+    c.tls = {f.root / "pki/ca.crt", f.root / "pki/host-1.crt", f.root / "pki/host-1.key", {}};
     c.workers = workers;
     c.textured = false;
     store = std::make_unique<server::ScanStore>(dir);
@@ -109,7 +109,8 @@ uplink::UplinkConfig boothConfig(int booth, uint16_t port, const fs::path& spool
   uplink::UplinkConfig u;
   u.host = "127.0.0.1";
   u.port = port;
-  u.tls = {f.root / "pki/ca.crt", f.root / "pki" / (id + ".crt"), f.root / "pki" / (id + ".key")};
+  u.tls = {
+      f.root / "pki/ca.crt", f.root / "pki" / (id + ".crt"), f.root / "pki" / (id + ".key"), {}};
   u.booth_id = id;
   u.spool_dir = spool;
   return u;

@@ -79,7 +79,7 @@ class LinkFixture : public ::testing::Test {
     c.port = 0;
     c.store_dir = dir_ / "store";
     c.cameras = root_ / "cameras.json";
-    c.tls = {root_ / "pki/ca.crt", root_ / "pki/host-1.crt", root_ / "pki/host-1.key"};
+    c.tls = {root_ / "pki/ca.crt", root_ / "pki/host-1.crt", root_ / "pki/host-1.key", {}};
     c.textured = false;
     c.idle_timeout = 2000ms;
     c.control_socket = dir_ / "host.sock";
@@ -115,7 +115,7 @@ class LinkFixture : public ::testing::Test {
     uplink::UplinkConfig u;
     u.host = "127.0.0.1";
     u.port = server_->port();
-    u.tls = {root_ / pki / "ca.crt", root_ / pki / (id + ".crt"), root_ / pki / (id + ".key")};
+    u.tls = {root_ / pki / "ca.crt", root_ / pki / (id + ".crt"), root_ / pki / (id + ".key"), {}};
     u.booth_id = id;
     u.spool_dir = spool;
     u.heartbeat = 300ms;

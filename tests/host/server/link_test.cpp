@@ -177,6 +177,39 @@ TEST_F(LinkTest, LinksFromOneAddressAreBounded) {
   EXPECT_TRUE(up.stats().connected);
 }
 
+// A stolen booth retired: its certificate revoked and the list reloaded, its link is closed
+// and it is refused from then on; the other booths are served throughout.
+TEST_F(LinkTest, ARevokedBoothIsClosedAndRefusedAfterAReload) {
+  const std::string certs = std::string(BODYBOOTH_CERTS_SCRIPT) + " ";
+  const std::string pki = (root_ / "pki").string();
+  ASSERT_EQ(std::system((certs + "booth " + pki + " booth-9 > /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((certs + "crl " + pki + " > /dev/null").c_str()), 0);
+  stopServer();
+  server::ServerConfig c = serverConfig();
+  c.tls.crl = root_ / "pki/crl.pem";
+  startServer(c);
+  uplink::Uplink good(boothConfig("booth-1", dir_ / "spool"), nullptr);
+  fs::create_directories(dir_ / "spool-9");
+  uplink::Uplink stolen(boothConfig("booth-9", dir_ / "spool-9"), nullptr);
+  good.start();
+  stolen.start();
+  ASSERT_TRUE(waitFor([&] { return good.stats().connected && stolen.stats().connected; }));
+
+  ASSERT_EQ(std::system((certs + "revoke " + pki + " booth-9 > /dev/null").c_str()), 0);
+  server_->reload();
+  ASSERT_TRUE(waitFor([&] { return !stolen.stats().connected; }));
+  EXPECT_NE(stolen.stats().last_error.find("the booth's certificate is revoked"), std::string::npos)
+      << stolen.stats().last_error;
+  std::this_thread::sleep_for(1s);  // it tries again and again
+  EXPECT_FALSE(stolen.stats().connected);
+  EXPECT_EQ(stolen.stats().connections, 1);
+  EXPECT_TRUE(good.stats().connected);
+  EXPECT_EQ(good.stats().connections, 1);
+  spoolScan(dir_ / "spool-9");
+  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(store_->list().empty()) << "nothing from the revoked booth is stored";
+}
+
 // A booth's tracking run through the host's control socket: the frames the booth streams are
 // in the store as they arrive; the reply names them; a booth that goes mid-run ends the wait
 // at once, its frames kept.
