@@ -44,6 +44,18 @@ idle_timeout_ms: 15000
 max_connections: 256
 max_connections_per_address: 16
 
+# What the store keeps of each person, and for how long (0 days: kept until erased). The
+# booth's camera frames (raw/) are only needed to look into a failed scan; the views' colour
+# and overlay photographs only to texture-map the model again. Erase one person's scan with
+# `bodybooth-host scans erase ID`. The sweep runs at the start and every sweep_interval_ms,
+# and logs what it removed.
+retention:
+  raw_after_model: true   # raw/ removed once the model is made
+  raw_days: 30            # … and from any scan after this many days
+  colour_days: 0
+  scan_days: 0            # whole scans erased after this many days
+  sweep_interval_ms: 3600000
+
 # When the host's own storage or memory fails (the store full or read-only), a scan being
 # reconstructed is kept "retrying" and tried again after retry_first_ms, the wait doubling up
 # to retry_max_ms (also across restarts); booths are told to come back after the same waits.

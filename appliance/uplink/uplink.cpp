@@ -174,6 +174,10 @@ void Uplink::Impl::onFrame(v1::Frame& frame) {
     }
     case v1::Frame::kAck:
       acked = frame.ack().scan_id();
+      if (frame.ack().erased()) {
+        BB_LOG(uplink, Info) << "scan " << acked
+                             << " was erased at the host: it is not stored again, and goes here";
+      }
       break;
     case v1::Frame::kReject:
       rejected = frame.reject().scan_id();

@@ -158,11 +158,14 @@ void fillTracking(wire::v1::StartTracking& t, const TrackingArgs& a) {
 }
 
 int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
-                   const std::string& booth_id, const std::string& action,
-                   const std::vector<std::string>& args, const TrackingArgs& tracking) {
+                   const std::string& erase_id, const std::string& booth_id,
+                   const std::string& action, const std::vector<std::string>& args,
+                   const TrackingArgs& tracking) {
   wire::v1::ControlRequest req;
   if (list_booths) {
     req.mutable_list_booths();
+  } else if (!erase_id.empty()) {
+    req.mutable_erase_scan()->set_scan_id(erase_id);
   } else if (list_scans) {
     req.mutable_list_scans();
   } else {
@@ -203,6 +206,8 @@ int controlCommand(const fs::path& socket, bool list_booths, bool list_scans,
     if (!s.flags().empty())
       std::printf("    flagged: %s\n", s.flags().c_str());
   }
+  if (req.has_erase_scan())
+    std::printf("%s\n", r.message().c_str());
   if (req.has_booth()) {
     if (!r.message().empty())
       std::printf("%s\n", r.message().c_str());
@@ -323,8 +328,13 @@ int main(int argc, char** argv) {
 
   fs::path control_socket = "/run/bodybooth/host.sock";
   CLI::App* booths = app.add_subcommand("booths", "list the booths connected to the host server");
-  CLI::App* scans_cmd =
-      app.add_subcommand("scans", "list the scans in the host server's store, with their status");
+  CLI::App* scans_cmd = app.add_subcommand(
+      "scans",
+      "list the scans in the host server's store, with their status; `scans erase ID` erases "
+      "one (its files, derived files and index entry; a booth sending it again is refused)");
+  std::string scans_action, erase_id;
+  scans_cmd->add_option("action", scans_action, "erase")->check(CLI::IsMember({"erase"}));
+  scans_cmd->add_option("id", erase_id, "the scan id to erase");
   std::string booth_id, action;
   std::vector<std::string> action_args;
   TrackingArgs tracking;
@@ -350,9 +360,14 @@ int main(int argc, char** argv) {
   try {
     if (*serve)
       return serveBooths(serve_config);
-    if (*booths || *scans_cmd || *booth)
-      return controlCommand(control_socket, booths->parsed(), scans_cmd->parsed(), booth_id, action,
-                            action_args, tracking);
+    if (*booths || *scans_cmd || *booth) {
+      if (scans_action == "erase" && erase_id.empty())
+        throw std::runtime_error("scans erase: give the scan id");
+      if (scans_action.empty() && !erase_id.empty())
+        throw std::runtime_error("scans: " + erase_id + ": say what to do with it (erase)");
+      return controlCommand(control_socket, booths->parsed(), scans_cmd->parsed(), erase_id,
+                            booth_id, action, action_args, tracking);
+    }
     if (*calibrate) {
       const calib::Cube cube = calib::loadCube(cube_path);
       std::vector<calib::CameraCalibration> cameras;

@@ -50,6 +50,19 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
     if (c.max_connections_per_address < 1 || c.max_connections_per_address > c.max_connections)
       root.fail("max_connections_per_address",
                 "max_connections_per_address must be 1 … max_connections");
+    root.section("retention", [&](config::Section& s) {
+      s.get("raw_after_model", c.retention.raw_after_model);
+      for (auto [key, days] : {std::pair{"raw_days", &c.retention.raw_days},
+                               std::pair{"colour_days", &c.retention.colour_days},
+                               std::pair{"scan_days", &c.retention.scan_days}}) {
+        s.get(key, *days);
+        if (*days < 0)
+          s.fail(key, std::string(key) + " must be 0 (kept) or a number of days");
+      }
+      s.millis("sweep_interval_ms", c.sweep_interval);
+      if (c.sweep_interval.count() < 100)
+        s.fail("sweep_interval_ms", "sweep_interval_ms must be at least 100");
+    });
     root.millis("retry_first_ms", c.retry_first);
     if (c.retry_first.count() < 10)
       root.fail("retry_first_ms", "retry_first_ms must be at least 10");

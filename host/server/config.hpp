@@ -9,6 +9,7 @@
 
 #include "common/config/yaml_reader.hpp"
 #include "common/link/tls.hpp"
+#include "host/server/store.hpp"
 
 namespace bodybooth::server {
 
@@ -36,6 +37,8 @@ struct ServerConfig {
   // cannot be stored is told to come back after the same waits.
   std::chrono::milliseconds retry_first{5000};
   std::chrono::milliseconds retry_max{600000};
+  Retention retention;                                // what the store keeps, how long
+  std::chrono::milliseconds sweep_interval{3600000};  // how often retention is applied
 };
 
 ServerConfig parseServerConfig(const std::string& yaml, const std::string& origin);

@@ -130,6 +130,8 @@ void Server::run() {
     workers_.emplace_back([this] { reconstructLoop(); });
   }
   asio::co_spawn(io_, accept(), asio::detached);
+  if (config_.retention.any())
+    asio::co_spawn(io_, sweepLoop(), asio::detached);
   if (control_)
     asio::co_spawn(io_, acceptControl(), asio::detached);
   BB_LOG(server, Info) << "serving booths on " << config_.listen_address << ":" << port_
@@ -310,15 +312,38 @@ asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackag
   }
   store_retry_ = config_.retry_first;
   BB_LOG(server, Info) << "booth " << booth->id << ": scan " << package.scan_id()
-                       << (result == PutResult::Stored ? " stored" : " already stored");
+                       << (result == PutResult::Stored          ? " stored"
+                           : result == PutResult::AlreadyStored ? " already stored"
+                                                                : " was erased here: not stored");
   v1::Frame ack;
   ack.mutable_ack()->set_scan_id(package.scan_id());
   ack.mutable_ack()->set_already_stored(result == PutResult::AlreadyStored);
+  ack.mutable_ack()->set_erased(result == PutResult::Erased);
   booth->conn->send(ack);
   if (result == PutResult::Stored) {
     std::lock_guard lock(work_mutex_);
     ++work_signals_;
     work_ready_.notify_one();
+  }
+}
+
+// Applies the retention policy at the start and every sweep_interval, on the store's threads.
+asio::awaitable<void> Server::sweepLoop() {
+  asio::steady_timer next(io_);
+  while (!stopping_) {
+    co_await asio::post(store_pool_, use_awaitable);
+    try {
+      const auto now = std::chrono::duration_cast<std::chrono::milliseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
+      store_.sweep(config_.retention, now);
+    } catch (const std::exception& e) {
+      BB_LOG(server, Error) << "retention sweep: " << e.what() << "; trying again at the next";
+    }
+    co_await asio::post(io_, use_awaitable);
+    next.expires_after(config_.sweep_interval);
+    boost::system::error_code ignored;
+    co_await next.async_wait(asio::redirect_error(use_awaitable, ignored));
   }
 }
 
@@ -367,6 +392,15 @@ asio::awaitable<void> Server::serveControl(asio::local::stream_protocol::socket 
         s->set_received_unix_ms(r.received_unix_ms);
         s->set_flags(r.flags);
       }
+    } else if (in.control_request().has_erase_scan()) {
+      co_await asio::post(store_pool_, use_awaitable);
+      try {
+        reply.set_message(store_.erase(in.control_request().erase_scan().scan_id()));
+        reply.set_ok(true);
+      } catch (const std::exception& e) {
+        reply.set_message(e.what());
+      }
+      co_await asio::post(io_, use_awaitable);
     } else if (in.control_request().has_booth()) {
       reply = co_await relay(in.control_request().booth());
     } else {

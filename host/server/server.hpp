@@ -44,6 +44,7 @@ class Server {
  private:
   struct Booth;
   void reloadTls();
+  asio::awaitable<void> sweepLoop();
   asio::awaitable<void> accept();
   asio::awaitable<void> serve(std::shared_ptr<link::Connection> conn);
   void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);

@@ -1,6 +1,7 @@
 #include "host/server/store.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <random>
 
 #include "common/log/log.hpp"
@@ -100,6 +101,9 @@ ScanStore::ScanStore(fs::path root) : root_(std::move(root)) {
       " bytes INTEGER NOT NULL, finished_unix_ms INTEGER,"
       " attempts INTEGER NOT NULL DEFAULT 0, retry_unix_ms INTEGER NOT NULL DEFAULT 0,"
       " flags TEXT NOT NULL DEFAULT '')");
+  exec(
+      "CREATE TABLE IF NOT EXISTS erased ("
+      " scan_id TEXT PRIMARY KEY, booth_id TEXT NOT NULL, erased_unix_ms INTEGER NOT NULL)");
   migrate();
   recover();
 }
@@ -146,6 +150,12 @@ void ScanStore::recover() {
     Statement q(db_, "SELECT 1 FROM scans WHERE scan_id = ?");
     if (q.bind(1, id).step())
       continue;
+    Statement gone(db_, "SELECT 1 FROM erased WHERE scan_id = ?");
+    if (gone.bind(1, id).step()) {  // erased, and the host stopped before the files went
+      fs::remove_all(e.path());
+      BB_LOG(store, Warning) << "scan " << id << " was erased: its files are removed now";
+      continue;
+    }
     int64_t bytes = 0;
     for (const auto& f : fs::recursive_directory_iterator(e.path())) {
       if (f.is_regular_file())
@@ -183,6 +193,8 @@ PutResult ScanStore::put(const wire::v1::ScanPackage& package, const std::string
   for (const auto& f : package.files()) {
     bytes += static_cast<int64_t>(f.data().size());
   }
+  if (erased(id))
+    return PutResult::Erased;
   if (fs::exists(final_dir)) {
     claim.unlock();
     insert(id, booth_id, bytes);  // a crash between rename and index
@@ -282,6 +294,123 @@ std::optional<int64_t> ScanStore::nextRetryUnixMs() const {
   if (q.step() && sqlite3_column_type(q.raw(), 0) != SQLITE_NULL)
     return q.integer(0);
   return std::nullopt;
+}
+
+bool ScanStore::erased(const std::string& scan_id) const {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_, "SELECT 1 FROM erased WHERE scan_id = ?");
+  return q.bind(1, scan_id).step();
+}
+
+std::string ScanStore::erase(const std::string& scan_id) {
+  std::unique_lock claim(claims_mutex_);
+  if (writing_.contains(scan_id))
+    throw StoreError("scan " + scan_id + " is being stored; erase it in a moment");
+  const std::optional<ScanRecord> r = find(scan_id);
+  if (!r)
+    throw StoreError(erased(scan_id) ? "scan " + scan_id + " is already erased"
+                                     : "no scan " + scan_id + " in the store");
+  if (r->status == "reconstructing")
+    throw StoreError("scan " + scan_id + " is being reconstructed; erase it once it is done");
+  // The tombstone first: a host stopped before the files are gone removes them at its start.
+  {
+    std::lock_guard lock(db_mutex_);
+    exec("BEGIN IMMEDIATE");
+    try {
+      Statement ins(db_,
+                    "INSERT OR REPLACE INTO erased (scan_id, booth_id, erased_unix_ms)"
+                    " VALUES (?, ?, ?)");
+      ins.bind(1, scan_id).bind(2, r->booth_id).bind(3, nowUnixMs()).step();
+      // Not if a worker claimed it since the look above.
+      Statement del(db_, "DELETE FROM scans WHERE scan_id = ? AND status != 'reconstructing'");
+      del.bind(1, scan_id).step();
+      if (sqlite3_changes(db_) != 1)
+        throw StoreError("scan " + scan_id + " is being reconstructed; erase it once it is done");
+      exec("COMMIT");
+    } catch (...) {
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw;
+    }
+  }
+  const fs::path dir = dirOf(scan_id);
+  size_t files = 0;
+  uintmax_t bytes = 0;
+  std::error_code ec;
+  for (const auto& f : fs::recursive_directory_iterator(dir, ec)) {
+    if (f.is_regular_file()) {
+      ++files;
+      bytes += f.file_size();
+    }
+  }
+  fs::remove_all(dir, ec);
+  if (ec)
+    throw StoreError("scan " + scan_id + ": its index entry is erased but not all of " +
+                     dir.string() + " (" + ec.message() + "); the next start removes the rest");
+  scan::syncDirectory(root_ / "scans");
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "erased scan %s (booth %s): %zu files, %.1f MB in %s, and its "
+                "index entry",
+                scan_id.c_str(), r->booth_id.c_str(), files, static_cast<double>(bytes) / 1e6,
+                dir.c_str());
+  BB_LOG(store, Info) << text;
+  return text;
+}
+
+std::vector<std::string> ScanStore::sweep(const Retention& policy, int64_t now_unix_ms) {
+  std::vector<std::string> removed;
+  if (!policy.any())
+    return removed;
+  constexpr int64_t kDayMs = 24LL * 3600 * 1000;
+  auto older = [&](const ScanRecord& r, int days) {
+    return days > 0 && now_unix_ms - r.received_unix_ms >= days * kDayMs;
+  };
+  for (const ScanRecord& r : list()) {
+    if (r.status == "reconstructing" || r.status == "received" || r.status == "retrying")
+      continue;  // still to be made: its inputs are needed
+    const fs::path dir = dirOf(r.scan_id);
+    if (older(r, policy.scan_days)) {
+      removed.push_back(erase(r.scan_id) + " (older than " + std::to_string(policy.scan_days) +
+                        " days)");
+      continue;
+    }
+    std::error_code ec;
+    if (fs::exists(dir / "raw", ec) &&
+        ((policy.raw_after_model && r.status == "done") || older(r, policy.raw_days))) {
+      fs::remove_all(dir / "raw", ec);
+      if (!ec)
+        removed.push_back("scan " + r.scan_id + ": raw captures removed");
+    }
+    if (older(r, policy.colour_days)) {
+      scan::Manifest m;
+      try {
+        m = scan::readManifest(dir);
+      } catch (const std::exception& e) {
+        BB_LOG(store, Warning) << "retention: scan " << r.scan_id
+                               << ": its colour images cannot be found: " << e.what();
+        continue;
+      }
+      int n = 0;
+      for (auto& [view, v] : m.views) {
+        for (std::string* file : {&v.colour, &v.overlay}) {
+          if (!file->empty()) {
+            fs::remove(dir / *file, ec);
+            file->clear();
+            ++n;
+          }
+        }
+      }
+      if (n > 0) {
+        scan::writeManifest(dir, m);  // says they are gone
+        removed.push_back("scan " + r.scan_id + ": " + std::to_string(n) +
+                          " colour and overlay images removed");
+      }
+    }
+  }
+  for (const std::string& line : removed) {
+    BB_LOG(store, Info) << "retention: " << line;
+  }
+  return removed;
 }
 
 }  // namespace bodybooth::server

@@ -2,6 +2,9 @@
 // once reconstructed, its model, measurements and previews); root/index.sqlite indexes them
 // with the booth they came from and their status. Thread-safe.
 //
+// An erased scan leaves only its id and when (the `erased` table), so that a booth sending
+// it again is told so and it is not stored anew.
+//
 // A package is written under root/.incoming/, every file and directory fsynced, then renamed
 // into scans/ and indexed: put() returns only when the scan survives a crash, which is when
 // the server acknowledges it. A scan id already in the store is not written again
@@ -39,7 +42,17 @@ struct ScanRecord {
   std::string flags;  // the reconstruction's provenance flags, "; "-separated
 };
 
-enum class PutResult { Stored, AlreadyStored };
+enum class PutResult { Stored, AlreadyStored, Erased };  // Erased: erased here, not again
+
+// What a scan store keeps, and for how long (host.yaml `retention`; 0 days = kept).
+struct Retention {
+  bool raw_after_model = false;  // the booth's camera frames (raw/) removed once it is done
+  int raw_days = 0;              // … or this long after it was received
+  int colour_days = 0;           // the views' colour and overlay photographs
+  int scan_days = 0;             // the whole scan, erased
+  bool any() const { return raw_after_model || raw_days > 0 || colour_days > 0 || scan_days > 0; }
+  bool operator==(const Retention&) const = default;
+};
 
 class StoreError : public std::runtime_error {
  public:
@@ -72,6 +85,14 @@ class ScanStore {
                   std::chrono::milliseconds delay);
   // When the earliest "retrying" scan is due (Unix ms); nothing when none is waiting.
   std::optional<int64_t> nextRetryUnixMs() const;
+
+  // Erases a scan: its directory (every file the booth sent and the host derived) and its
+  // index entry, leaving a tombstone. Returns what was removed, for the log and the caller.
+  // Throws StoreError for an unknown scan or one being reconstructed or written now.
+  std::string erase(const std::string& scan_id);
+  bool erased(const std::string& scan_id) const;
+  // Applies a retention policy as of `now_unix_ms`; one line per thing removed.
+  std::vector<std::string> sweep(const Retention& policy, int64_t now_unix_ms);
 
   std::filesystem::path dirOf(const std::string& scan_id) const;
   const std::filesystem::path& root() const { return root_; }

@@ -137,6 +137,16 @@ wait_for 20 sh -c "'$host' booth booth-1 status --control '$work/host.sock' | gr
 say "waiting for the host to reconstruct both scans"
 done_both() { [ "$("$host" scans --control "$work/host.sock" | grep -c ' done ')" -eq 2 ]; }
 wait_for 120 done_both || fail "not reconstructed: $("$host" scans --control "$work/host.sock")"
+# Erasing a scan the store does not have says so; a reload (SIGHUP) keeps the host serving.
+if "$host" scans erase 00000000-0000-4000-8000-000000000000 --control "$work/host.sock" \
+  2> "$work/erase.err"; then
+  fail "erasing an unknown scan succeeded"
+fi
+grep -q "no scan 00000000-0000-4000-8000-000000000000 in the store" "$work/erase.err" ||
+  fail "erase: $(cat "$work/erase.err")"
+kill -HUP "$server_pid"
+wait_for 10 grep -q "reload: TLS files read again" "$work/serve.log" || fail "no reload on SIGHUP"
+done_both || fail "after the reload: $("$host" scans --control "$work/host.sock")"
 kill -TERM "$booth_pid"
 wait "$booth_pid" || fail "bodyboothd (control) exited with $?"
 kill -TERM "$server_pid"

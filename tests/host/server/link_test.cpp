@@ -210,6 +210,39 @@ TEST_F(LinkTest, ARevokedBoothIsClosedAndRefusedAfterAReload) {
   EXPECT_TRUE(store_->list().empty()) << "nothing from the revoked booth is stored";
 }
 
+// A person's scan erased through the control socket: gone from the store, and when the
+// booth sends it again (a copy it still had) the host acknowledges it without storing it, so
+// the booth deletes its copy too.
+TEST_F(LinkTest, AnErasedScanIsNotStoredAgainAndTheBoothDeletesItsCopy) {
+  const std::string id = spoolScan(dir_ / "spool");
+  const fs::path copy = dir_ / "copy";
+  fs::copy(dir_ / "spool" / id, copy, fs::copy_options::recursive);
+  uplink::Uplink up(boothConfig("booth-1", dir_ / "spool"), nullptr);
+  up.start();
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto r = store_->find(id);
+        return r && (r->status == "done" || r->status == "failed");
+      },
+      60s));
+  v1::ControlRequest req;
+  req.mutable_erase_scan()->set_scan_id(id);
+  const v1::ControlReply erased = server::control(dir_ / "host.sock", req, 10s);
+  ASSERT_TRUE(erased.ok()) << erased.message();
+  EXPECT_NE(erased.message().find("erased scan " + id), std::string::npos) << erased.message();
+  EXPECT_FALSE(fs::exists(store_->dirOf(id)));
+  const v1::ControlReply again = server::control(dir_ / "host.sock", req, 10s);
+  EXPECT_FALSE(again.ok());
+  EXPECT_NE(again.message().find("already erased"), std::string::npos) << again.message();
+
+  fs::rename(copy, dir_ / "spool" / id);
+  up.wake();
+  ASSERT_TRUE(waitFor([&] { return up.stats().uploaded == 2; })) << up.stats().last_error;
+  EXPECT_TRUE(uplink::spooledPackages(dir_ / "spool").empty());
+  EXPECT_FALSE(fs::exists(store_->dirOf(id)));
+  EXPECT_TRUE(store_->list().empty());
+}
+
 // A booth's tracking run through the host's control socket: the frames the booth streams are
 // in the store as they arrive; the reply names them; a booth that goes mid-run ends the wait
 // at once, its frames kept.

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/scan/manifest.hpp"
+#include "common/scan/scan_dir.hpp"
 #include "common/wire/package.hpp"
 
 namespace bodybooth::server {
@@ -115,6 +116,112 @@ TEST_F(StoreTest, RecoversFromACrashAtAnyPointOfAPut) {
   EXPECT_EQ(store.find(claimed.scan_id())->status, "received");  // reconstructed again
   EXPECT_EQ(store.find(indexed.scan_id())->status, "done");
   EXPECT_EQ(store.put(unindexed, "booth-1"), PutResult::AlreadyStored);
+}
+
+// A transient fault's scan waits its turn: not claimed before it is due, then claimed again.
+TEST_F(StoreTest, ARetryingScanIsClaimedWhenDue) {
+  ScanStore store(root_);
+  const auto p = makePackage();
+  store.put(p, "booth-1");
+  ASSERT_TRUE(store.claimNext());
+  store.retryLater(p.scan_id(), "writing the outputs: No space left on device",
+                   std::chrono::milliseconds(300));
+  EXPECT_EQ(store.find(p.scan_id())->status, "retrying");
+  EXPECT_FALSE(store.claimNext());
+  ASSERT_TRUE(store.nextRetryUnixMs());
+  std::this_thread::sleep_for(std::chrono::milliseconds(350));
+  const auto again = store.claimNext();
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->attempts, 2);
+  EXPECT_FALSE(store.nextRetryUnixMs());
+}
+
+// Erasure: the scan's directory and index entry go, a tombstone stays; the scan sent again
+// is not stored anew; a host stopped half-way removes the rest at its next start.
+TEST_F(StoreTest, AnErasedScanIsGoneAndNotStoredAgain) {
+  const auto p = makePackage(), q = makePackage();
+  {
+    ScanStore store(root_);
+    store.put(p, "booth-1");
+    store.put(q, "booth-1");
+    std::ofstream(store.dirOf(p.scan_id()) / "model.wrl") << "#VRML V2.0 utf8\n";
+    const std::string said = store.erase(p.scan_id());
+    EXPECT_NE(said.find("erased scan " + p.scan_id() + " (booth booth-1): 3 files"),
+              std::string::npos)
+        << said;
+    EXPECT_FALSE(fs::exists(store.dirOf(p.scan_id())));
+    EXPECT_FALSE(store.find(p.scan_id()));
+    EXPECT_TRUE(store.erased(p.scan_id()));
+    EXPECT_EQ(store.put(p, "booth-1"), PutResult::Erased);
+    EXPECT_FALSE(fs::exists(store.dirOf(p.scan_id())));
+    EXPECT_THROW(store.erase(p.scan_id()), StoreError);
+    EXPECT_THROW(store.erase(scan::newScanId()), StoreError);
+    ASSERT_TRUE(store.claimNext());  // q is being reconstructed: not now
+    EXPECT_THROW(store.erase(q.scan_id()), StoreError);
+  }
+  // As if the host had stopped between the tombstone and the files.
+  wire::writePackage(p, root_ / "scans" / p.scan_id());
+  ScanStore store(root_);
+  EXPECT_FALSE(fs::exists(store.dirOf(p.scan_id())));
+  EXPECT_FALSE(store.find(p.scan_id()));
+  EXPECT_EQ(store.list().size(), 1u);
+}
+
+// Retention: raw captures once the model is made; colour photographs and whole scans after
+// their days (the manifest then names no colour image); scans still to be made are left.
+TEST_F(StoreTest, RetentionRemovesWhatThePolicySaysAndNothingElse) {
+  ScanStore store(root_);
+  auto withViews = [&] {
+    scan::Manifest m;
+    m.scan_id = scan::newScanId();
+    scan::View& v = m.views[scan::ViewId::Front];
+    v.camera = "front";
+    v.size = {64, 48};
+    v.mask = "front_mask.png";
+    v.colour = "front_colour.jpg";
+    v.overlay = "front_overlay.jpg";
+    wire::v1::ScanPackage p;
+    p.set_scan_id(m.scan_id);
+    for (const auto& [name, data] : {std::pair{"manifest.json", scan::toJson(m)},
+                                     {"front_colour.jpg", "c"},
+                                     {"front_overlay.jpg", "o"},
+                                     {"front_mask.png", "m"},
+                                     {"raw/front.jpg", "r"}}) {
+      auto* f = p.add_files();
+      f->set_name(name);
+      f->set_data(data);
+    }
+    return p;
+  };
+  const auto done = withViews(), waiting = withViews();
+  store.put(done, "booth-1");
+  store.put(waiting, "booth-1");
+  ASSERT_TRUE(store.claimNext());
+  store.finish(done.scan_id(), true, "");
+  const int64_t now = store.find(done.scan_id())->received_unix_ms;
+  constexpr int64_t kDay = 24LL * 3600 * 1000;
+
+  EXPECT_TRUE(store.sweep({}, now).empty());
+  auto removed = store.sweep({.raw_after_model = true}, now);
+  ASSERT_EQ(removed.size(), 1u);
+  EXPECT_FALSE(fs::exists(store.dirOf(done.scan_id()) / "raw"));
+  EXPECT_TRUE(fs::exists(store.dirOf(waiting.scan_id()) / "raw")) << "not made yet";
+
+  EXPECT_TRUE(store.sweep({.colour_days = 2}, now + kDay).empty());
+  removed = store.sweep({.colour_days = 2}, now + 2 * kDay);
+  ASSERT_EQ(removed.size(), 1u);
+  EXPECT_NE(removed[0].find("2 colour and overlay images removed"), std::string::npos);
+  const fs::path dir = store.dirOf(done.scan_id());
+  EXPECT_FALSE(fs::exists(dir / "front_colour.jpg"));
+  EXPECT_FALSE(fs::exists(dir / "front_overlay.jpg"));
+  EXPECT_TRUE(fs::exists(dir / "front_mask.png"));
+  EXPECT_TRUE(scan::readManifest(dir).views.at(scan::ViewId::Front).colour.empty());
+
+  removed = store.sweep({.scan_days = 7}, now + 7 * kDay);
+  ASSERT_EQ(removed.size(), 1u);
+  EXPECT_NE(removed[0].find("erased scan " + done.scan_id()), std::string::npos) << removed[0];
+  EXPECT_TRUE(store.erased(done.scan_id()));
+  EXPECT_TRUE(store.find(waiting.scan_id()));
 }
 
 TEST_F(StoreTest, UnusableRootIsNamed) {
