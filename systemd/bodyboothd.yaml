@@ -15,6 +15,13 @@ calibration_id: ""
 # .incoming-<id> and renamed into place when complete, so a reader never sees half a scan.
 spool_dir: /var/spool/bodybooth
 
+# The host's certificate (public): each finished scan is sealed to it (CMS, AES-256-GCM) as
+# <spool_dir>/<id>.sealed and its plain files removed, so that a stolen booth reveals no one:
+# only the host, with its private key, opens a scan. Set it with the uplink below (a booth
+# in service should); unset, scans are spooled in the clear (a bench booth, or one whose
+# failed scans are looked into on the booth itself).
+# seal_to: /etc/bodybooth/pki/host-1.crt
+
 cameras:
   # libcamera: the booth's two cameras. replay: frames from a capture directory (laid out
   # like tests/data/booth-s1), for demonstrations and tests.

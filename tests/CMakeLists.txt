@@ -45,6 +45,11 @@ bodybooth_test(appliance_pipeline_test
 
 bodybooth_test(appliance_booth_test SOURCES appliance/booth/session_test.cpp
                DEPS bodybooth_booth)
+target_compile_definitions(appliance_booth_test PRIVATE
+  BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
+bodybooth_test(common_seal_test SOURCES common/seal_test.cpp DEPS bodybooth_seal)
+target_compile_definitions(common_seal_test PRIVATE
+  BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
 bodybooth_test(appliance_daemon_test
                SOURCES appliance/daemon/config_test.cpp appliance/daemon/tracking_test.cpp
                        appliance/daemon/prompter_test.cpp

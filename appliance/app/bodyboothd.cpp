@@ -182,8 +182,11 @@ class Daemon {
     }
 
     try {
-      for (const auto& p : booth::setAsideInterrupted(b_.config.session.spool_dir)) {
-        BB_LOG(booth, Warning) << "an interrupted scan was set aside: " << p.string();
+      const bool sealed = !b_.config.session.seal_to.empty();
+      for (const auto& p : booth::setAsideInterrupted(b_.config.session.spool_dir, !sealed)) {
+        BB_LOG(booth, Warning) << "an interrupted scan was "
+                               << (sealed ? "removed (the spool is sealed): " : "set aside: ")
+                               << p.string();
       }
     } catch (const std::exception& e) {
       BB_LOG(booth, Error) << "spool " << b_.config.session.spool_dir.string() << ": " << e.what();

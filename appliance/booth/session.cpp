@@ -5,7 +5,10 @@
 #include <set>
 #include <stdexcept>
 
+#include "appliance/uplink/uplink.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "common/seal/seal.hpp"
+#include "common/wire/package.hpp"
 
 namespace bodybooth::booth {
 namespace {
@@ -198,13 +201,18 @@ bool ScanSession::captureStep(ViewId step, const std::string& why, SessionResult
   return false;
 }
 
-std::vector<fs::path> setAsideInterrupted(const fs::path& spool_dir) {
+std::vector<fs::path> setAsideInterrupted(const fs::path& spool_dir, bool keep) {
   std::vector<fs::path> moved;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(spool_dir, ec)) {
     const std::string name = e.path().filename().string();
     if (!e.is_directory() || !name.starts_with(".incoming-"))
       continue;
+    if (!keep) {
+      fs::remove_all(e.path());
+      moved.push_back(e.path());
+      continue;
+    }
     const fs::path to = spool_dir / "interrupted" / name.substr(1);
     fs::create_directories(to.parent_path());
     fs::rename(e.path(), to);
@@ -216,6 +224,15 @@ std::vector<fs::path> setAsideInterrupted(const fs::path& spool_dir) {
 }
 
 fs::path ScanSession::spool(const fs::path& work, const std::string& scan_id) {
+  if (!config_.seal_to.empty()) {
+    const fs::path sealed = config_.spool_dir / (scan_id + std::string(uplink::kSealedSuffix));
+    wire::v1::ScanPackage package = wire::packScanDir(work);
+    scan::writeFileAtomic(sealed, seal::sealPackage(package, config_.seal_to));
+    package.Clear();
+    fs::remove_all(work);
+    scan::syncDirectory(config_.spool_dir);
+    return sealed;
+  }
   const fs::path final_dir = config_.spool_dir / scan_id;
   fs::rename(work, final_dir);
   scan::syncDirectory(config_.spool_dir);

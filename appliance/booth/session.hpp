@@ -25,6 +25,10 @@ struct SessionConfig {
   double max_skew_ms = 5.0;  // front/side sensor timestamps of the T-pose
   int max_retries = 2;       // re-prompts of one step, for a failed capture or pose check
   std::filesystem::path spool_dir;
+  // The host's certificate (PEM): each scan is spooled sealed to it (SPOOL/<id>.sealed) and
+  // its plain files removed, so that the booth cannot read back what it spooled. Empty: the
+  // scan directories are spooled as they are.
+  std::filesystem::path seal_to;
   pipeline::PipelineOptions pipeline;
   void check() const;  // throws std::invalid_argument naming the field
 };
@@ -92,8 +96,11 @@ class ScanSession {
 };
 
 // Scans a crash or kill -9 interrupted leave as .incoming-<id> in the spool: moved to
-// spool_dir/interrupted/ (kept for inspection, never uploaded). Returns where they went.
-std::vector<std::filesystem::path> setAsideInterrupted(const std::filesystem::path& spool_dir);
+// spool_dir/interrupted/ (kept for inspection, never uploaded), or removed when `keep` is
+// false (a booth that seals its spool keeps no one's images in the clear). Returns where
+// they went (or what was removed).
+std::vector<std::filesystem::path> setAsideInterrupted(const std::filesystem::path& spool_dir,
+                                                       bool keep = true);
 
 // The step that takes a view: "tpose" for the front and side views, "joint", "arms_side".
 std::string stepOf(scan::ViewId view);

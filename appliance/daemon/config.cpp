@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "common/config/yaml_reader.hpp"
+#include "common/seal/seal.hpp"
 #include "common/sys/digest.hpp"
 
 namespace bodybooth::daemon {
@@ -175,9 +176,18 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
   r.section(r.parse(text), "", [&](config::Section& root) {
     root.get("appliance_id", c.appliance_id);
     root.get("calibration_id", c.session.pipeline.provenance.calibration_id);
-    std::string spool;
+    std::string spool, seal_to;
     root.get("spool_dir", spool);
     c.session.spool_dir = spool;
+    root.get("seal_to", seal_to);
+    c.session.seal_to = seal_to;
+    if (!seal_to.empty()) {
+      try {
+        seal::checkRecipient(seal_to);
+      } catch (const seal::SealError& e) {
+        root.fail("seal_to", std::string("seal_to: ") + e.what());
+      }
+    }
     root.get("exit_after_scans", c.exit_after_scans);
     if (c.exit_after_scans < 0)
       root.fail("exit_after_scans", "exit_after_scans must be 0 (serve) or a positive count");

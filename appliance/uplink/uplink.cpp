@@ -7,6 +7,8 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/redirect_error.hpp>
 #include <boost/asio/use_awaitable.hpp>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "common/link/connection.hpp"
@@ -43,12 +45,26 @@ void UplinkConfig::check() const {
     throw std::invalid_argument("uplink.idle_timeout_ms must exceed uplink.heartbeat_ms");
 }
 
+namespace {
+std::string readSealed(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof())
+    throw wire::WireError(file.string() + ": cannot read it");
+  if (bytes.size() > wire::Limits{}.max_package_bytes)
+    throw wire::WireError(file.string() + ": larger than a package may be");
+  return bytes;
+}
+}  // namespace
+
 std::vector<fs::path> spooledPackages(const fs::path& spool_dir) {
   std::vector<std::pair<fs::file_time_type, fs::path>> found;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(spool_dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (e.is_directory() && scan::isUuid(name))
+    if ((e.is_directory() && scan::isUuid(name)) ||
+        (e.is_regular_file() && name.ends_with(kSealedSuffix) &&
+         scan::isUuid(name.substr(0, name.size() - kSealedSuffix.size()))))
       found.emplace_back(e.last_write_time(), e.path());
   }
   std::sort(found.begin(), found.end());
@@ -269,10 +285,16 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
       continue;
     }
     const fs::path dir = packages.front();
-    const std::string id = dir.filename().string();
+    const bool sealed = fs::is_regular_file(dir);
+    const std::string id = sealed ? dir.filename().string().substr(0, 36) : dir.filename().string();
     v1::Frame frame;
     try {
-      *frame.mutable_package() = wire::packScanDir(dir);
+      if (sealed) {
+        frame.mutable_package()->set_scan_id(id);
+        frame.mutable_package()->set_sealed(readSealed(dir));
+      } else {
+        *frame.mutable_package() = wire::packScanDir(dir);
+      }
       if (frame.package().scan_id() != id)
         throw wire::WireError("its manifest names scan " + frame.package().scan_id());
     } catch (const std::exception& e) {

@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "common/link/tls.hpp"
@@ -78,7 +79,11 @@ class Uplink {
   std::unique_ptr<Impl> impl_;
 };
 
-// The complete packages waiting in a spool directory, oldest first.
+// A spooled package sealed to the host (common/seal): SPOOL/<scan id>.sealed.
+inline constexpr std::string_view kSealedSuffix = ".sealed";
+
+// The complete packages waiting in a spool directory (scan directories and sealed files),
+// oldest first.
 std::vector<std::filesystem::path> spooledPackages(const std::filesystem::path& spool_dir);
 
 }  // namespace bodybooth::uplink

@@ -81,6 +81,8 @@ void checkPackage(const v1::ScanPackage& package, const Limits& limits) {
   if (!scan::isUuid(id))
     throw WireError("package: scan id \"" + id.substr(0, 64) + "\" is not a UUID");
   const std::string where = "package " + id + ": ";
+  if (!package.sealed().empty())
+    throw WireError(where + "sealed: it is opened with the host's key before it is checked");
   if (static_cast<uint32_t>(package.files_size()) > limits.max_files)
     throw WireError(where + std::to_string(package.files_size()) + " files exceed the " +
                     std::to_string(limits.max_files) + "-file limit");

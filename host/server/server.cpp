@@ -11,6 +11,8 @@
 
 #include "common/link/framed.hpp"
 #include "common/log/log.hpp"
+#include "common/scan/manifest.hpp"
+#include "common/seal/seal.hpp"
 #include "common/wire/package.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
 
@@ -242,7 +244,12 @@ void Server::onFrame(const std::shared_ptr<Booth>& booth, v1::Frame& frame) {
         return;
       }
       try {
-        wire::checkPackage(frame.package());
+        // A sealed package is opened and checked on the store's threads.
+        if (frame.package().sealed().empty())
+          wire::checkPackage(frame.package());
+        else if (!scan::isUuid(frame.package().scan_id()))
+          throw wire::WireError("sealed package: scan id \"" +
+                                frame.package().scan_id().substr(0, 64) + "\" is not a UUID");
       } catch (const wire::WireError& e) {
         BB_LOG(server, Warning) << "booth " << booth->id << ": rejected: " << e.what();
         v1::Frame reject;
@@ -289,13 +296,37 @@ asio::awaitable<void> Server::store(std::shared_ptr<Booth> booth, v1::ScanPackag
   std::string error;
   PutResult result = PutResult::Stored;
   co_await asio::post(store_pool_, use_awaitable);
+  std::string invalid;  // the package can never be stored
   try {
-    result = store_.put(package, booth->id);
+    if (!package.sealed().empty()) {
+      v1::ScanPackage opened =
+          seal::unsealPackage(package.sealed(), config_.tls.cert, config_.tls.key);
+      if (opened.scan_id() != package.scan_id())
+        throw wire::WireError("sealed package " + package.scan_id() + " holds scan " +
+                              opened.scan_id());
+      wire::checkPackage(opened);
+      package = std::move(opened);
+    }
   } catch (const std::exception& e) {
-    error = e.what();
+    invalid = e.what();
+  }
+  if (invalid.empty()) {
+    try {
+      result = store_.put(package, booth->id);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
   }
   co_await asio::post(io, use_awaitable);
   booth->storing = false;
+  if (!invalid.empty()) {
+    BB_LOG(server, Warning) << "booth " << booth->id << ": rejected: " << invalid;
+    v1::Frame reject;
+    reject.mutable_reject()->set_scan_id(package.scan_id());
+    reject.mutable_reject()->set_reason(invalid);
+    booth->conn->send(reject);
+    co_return;
+  }
   if (!error.empty()) {
     // Not acknowledged: the booth keeps the scan and comes back when told. The wait doubles
     // while the store keeps failing, for every booth alike.

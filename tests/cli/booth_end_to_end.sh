@@ -39,6 +39,8 @@ say "calibrating the host from the cube images"
 "$host" calibrate --cube "$sample/calib/cube_marks.json" --front "$sample/images/cube_front.jpg" \
   --side "$sample/images/cube_side.jpg" --out "$work/cameras.json" > "$work/calibrate.log" ||
   fail "calibrate"
+calibration_id=$(sed -n 's/^calibration_id: \([^ ]*\).*/\1/p' "$work/calibrate.log")
+[ -n "$calibration_id" ] || fail "calibrate printed no calibration_id"
 
 cat > "$work/host.yaml" << YAML
 host_id: host-1
@@ -60,7 +62,9 @@ port=$(cat "$work/host.port")
 booth_config() {  # presses scans
   cat > "$work/bodyboothd-$2.yaml" << YAML
 appliance_id: booth-1
+calibration_id: "$calibration_id"
 spool_dir: $work/spool
+seal_to: $work/pki/host-1.crt
 cameras: {backend: replay, replay_dir: $sample}
 gpio: {backend: script, presses_ms: [$1]}
 scan: {countdown_ms: 100}
@@ -79,7 +83,7 @@ say "bodyboothd: a button press, a scan, spooled and uploaded"
 booth_config 300 1
 BODYBOOTH_LOG='*=info' timeout 120 "$daemon" --config "$work/bodyboothd-1.yaml" \
   > "$work/booth1.out" 2> "$work/booth1.log" || fail "bodyboothd exited with $?"
-grep -q '^spooled' "$work/booth1.out" || fail "no scan spooled"
+grep -q '^spooled .*\.sealed$' "$work/booth1.out" || fail "no scan spooled sealed: $(cat "$work/booth1.out")"
 grep -q 'every scan delivered' "$work/booth1.log" || fail "the scan was not delivered"
 
 say "a running booth over the control socket"
@@ -137,6 +141,10 @@ wait_for 20 sh -c "'$host' booth booth-1 status --control '$work/host.sock' | gr
 say "waiting for the host to reconstruct both scans"
 done_both() { [ "$("$host" scans --control "$work/host.sock" | grep -c ' done ')" -eq 2 ]; }
 wait_for 120 done_both || fail "not reconstructed: $("$host" scans --control "$work/host.sock")"
+# Made by booth-1 with the host's calibration, delivered by booth-1: nothing flagged.
+if "$host" scans --control "$work/host.sock" | grep -q flagged; then
+  fail "flagged: $("$host" scans --control "$work/host.sock")"
+fi
 # Erasing a scan the store does not have says so; a reload (SIGHUP) keeps the host serving.
 if "$host" scans erase 00000000-0000-4000-8000-000000000000 --control "$work/host.sock" \
   2> "$work/erase.err"; then

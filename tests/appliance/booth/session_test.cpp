@@ -7,9 +7,14 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "appliance/booth/fakes.hpp"
+#include "appliance/uplink/uplink.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "common/seal/seal.hpp"
+#include "common/wire/package.hpp"
 
 namespace bodybooth::booth {
 namespace {
@@ -71,6 +76,37 @@ TEST_F(SessionTest, AWholeScanIsSpooled) {
   for (const char* raw :
        {"background_front.jpg", "tpose_side.jpg", "joint_front.jpg", "armsside_front.jpg"})
     EXPECT_TRUE(fs::exists(r.scan_dir / "raw" / raw)) << raw;
+}
+
+// A booth that seals its spool keeps only the sealed package: no plain file, nothing of the
+// person's in the clear; the host's key opens it to the whole scan.
+TEST_F(SessionTest, ASealedSpoolHoldsNothingInTheClear) {
+  const fs::path pki = spool_.parent_path() / (spool_.filename().string() + "-pki");
+  const std::string certs = std::string(BODYBOOTH_CERTS_SCRIPT) + " ";
+  ASSERT_EQ(std::system((certs + "ca " + pki.string() + " > /dev/null && " + certs + "host " +
+                         pki.string() + " host-1 > /dev/null")
+                            .c_str()),
+            0);
+  config_.seal_to = pki / "host-1.crt";
+  ReplayCameras cams(ReplayCameras::captureDirectory(kSample));
+  ScriptedLines lines(onePress());
+  RecordingPrompter prompter;
+  ScanSession session(cams, lines, prompter, config_);
+  const SessionResult r = session.runOnce(10s);
+  ASSERT_EQ(r.outcome, Outcome::Spooled) << r.error;
+  ASSERT_EQ(spooled().size(), 1u);
+  EXPECT_EQ(spooled()[0], r.scan_dir);
+  ASSERT_TRUE(fs::is_regular_file(r.scan_dir));
+  EXPECT_EQ(r.scan_dir.extension(), ".sealed");
+  EXPECT_EQ(uplink::spooledPackages(spool_), std::vector<fs::path>{r.scan_dir});
+  std::ifstream in(r.scan_dir, std::ios::binary);
+  const std::string sealed((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(sealed.find("bodybooth.scan"), std::string::npos) << "the manifest shows through";
+  const wire::v1::ScanPackage p =
+      seal::unsealPackage(sealed, pki / "host-1.crt", pki / "host-1.key");
+  EXPECT_EQ(p.scan_id() + ".sealed", r.scan_dir.filename().string());
+  EXPECT_NO_THROW(wire::checkPackage(p));
+  fs::remove_all(pki);
 }
 
 TEST_F(SessionTest, ALongPressCancelsDuringTheCountdown) {

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <fstream>
 
+#include "common/seal/seal.hpp"
+#include "common/wire/package.hpp"
 #include "host/server/control.hpp"
 #include "tests/host/server/link_fixture.hpp"
 
@@ -241,6 +243,41 @@ TEST_F(LinkTest, AnErasedScanIsNotStoredAgainAndTheBoothDeletesItsCopy) {
   EXPECT_TRUE(uplink::spooledPackages(dir_ / "spool").empty());
   EXPECT_FALSE(fs::exists(store_->dirOf(id)));
   EXPECT_TRUE(store_->list().empty());
+}
+
+// A booth that seals its spool: the host opens each package with its key, stores and
+// reconstructs it; one sealed to another host is rejected, naming why.
+TEST_F(LinkTest, SealedPackagesAreOpenedByTheHostAndOnlyByIt) {
+  fs::create_directories(dir_ / "plain");
+  auto sealScan = [&](const fs::path& to) {
+    const std::string id = spoolScan(dir_ / "plain");
+    const fs::path file = dir_ / "spool" / (id + ".sealed");
+    scan::writeFileAtomic(file, seal::sealPackage(wire::packScanDir(dir_ / "plain" / id), to));
+    return id;
+  };
+  const std::string good = sealScan(root_ / "pki/host-1.crt");
+  ASSERT_EQ(
+      std::system((std::string(BODYBOOTH_CERTS_SCRIPT) + " ca " + (root_ / "elsewhere").string() +
+                   " > /dev/null && " + BODYBOOTH_CERTS_SCRIPT + " host " +
+                   (root_ / "elsewhere").string() + " host-9 > /dev/null")
+                      .c_str()),
+      0);
+  const std::string stray = sealScan(root_ / "elsewhere/host-9.crt");
+  uplink::Uplink up(boothConfig("booth-1", dir_ / "spool"), nullptr);
+  up.start();
+  ASSERT_TRUE(waitFor([&] { return up.stats().uploaded == 1 && up.stats().rejected == 1; }))
+      << up.stats().last_error;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto r = store_->find(good);
+        return r && r->status == "done";
+      },
+      60s));
+  EXPECT_TRUE(fs::exists(store_->dirOf(good) / "model.wrl"));
+  EXPECT_FALSE(store_->find(stray));
+  std::ifstream reason(dir_ / "spool/rejected" / (stray + ".sealed.reason"));
+  const std::string text((std::istreambuf_iterator<char>(reason)), {});
+  EXPECT_NE(text.find("sealed to another host"), std::string::npos) << text;
 }
 
 // A booth's tracking run through the host's control socket: the frames the booth streams are
