@@ -142,7 +142,7 @@ if(BODYBOOTH_BUILD_HOST)
                      ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-e2e)
     set_tests_properties(cli.booth_end_to_end PROPERTIES TIMEOUT 600)
     add_test(NAME cli.link_faults
-             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/link_faults.sh
+             COMMAND env STORE_FAULTS=1 WORKERS=1 ${CMAKE_CURRENT_SOURCE_DIR}/cli/link_faults.sh
                      $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>
                      $<TARGET_FILE:bodybooth-appliance> ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
                      ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-faults 45 7)
