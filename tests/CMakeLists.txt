@@ -88,7 +88,8 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING)
   add_test(NAME cli.bodyboothd_sample
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bodyboothd_sample.sh $<TARGET_FILE:bodyboothd>
-                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd)
+                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-bodyboothd
+                   ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs)
   add_test(NAME cli.systemd_verify_bodyboothd
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
                    ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service $<TARGET_FILE:bodyboothd>

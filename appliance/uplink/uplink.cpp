@@ -320,14 +320,12 @@ asio::awaitable<void> Uplink::Impl::sender(std::shared_ptr<link::Connection> c) 
           << "scan " << id << " delivered in "
           << std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0).count()
           << " ms";
-      {
-        std::lock_guard lock(stats_mutex);
-        ++stats.uploaded;
-      }
-      // Delivered: the booth keeps no copy of the person's images.
+      // Delivered: the booth keeps no copy of the person's images. Counted once it is gone.
       std::error_code ec;
       fs::remove_all(dir, ec);
       scan::syncDirectory(config.spool_dir);
+      std::lock_guard lock(stats_mutex);
+      ++stats.uploaded;
     } else if (rejected == id) {
       moveAside(dir, "rejected by the host: " + reject_reason);
     } else if (!stopping) {

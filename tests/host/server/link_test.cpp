@@ -42,6 +42,10 @@ TEST_F(LinkTest, DeliversSpooledScansWhichTheHostStoresAndReconstructs) {
     EXPECT_TRUE(fs::exists(store_->dirOf(id) / "front_mask.png"));
   }
   EXPECT_TRUE(up.stats().connected);
+  // The control socket is for the service's user and group only.
+  EXPECT_EQ(fs::status(dir_ / "host.sock").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                fs::perms::group_write);
 }
 
 TEST_F(LinkTest, RedeliveryOfAStoredScanIsAcknowledgedAndNotStoredTwice) {
