@@ -226,10 +226,11 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
   put(out, "  ]\n}\n");
   const Vec3 head = frame.toHumanoid(body.joints.at("head_top"));
   put(out, "NavigationInfo { type [ \"EXAMINE\" \"ANY\" ] }\n");
-  put(out, "Viewpoint { description \"front\" position ", num(0), " ", num(0.55 * head.y()), " ",
-      num(3.3), " }\n");
-  put(out, "Viewpoint { description \"side\" position ", num(3.3), " ", num(0.55 * head.y()), " ",
-      num(0), " orientation 0 1 0 1.5708 }\n\n");
+  // DEF names: browsers pick a viewpoint by name (view3dscene --viewpoint side).
+  put(out, "DEF front Viewpoint { description \"front\" position ", num(0), " ",
+      num(0.55 * head.y()), " ", num(3.3), " }\n");
+  put(out, "DEF side Viewpoint { description \"side\" position ", num(3.3), " ",
+      num(0.55 * head.y()), " ", num(0), " orientation 0 1 0 1.5708 }\n\n");
 
   put(out, "DEF hanim_humanoid Humanoid {\n  name ", quoted("bodybooth_" + info.title), "\n");
   put(out, "  version \"1.1\"\n  info [ \"humanoidVersion=1.1\" \"usageRestrictions=none\" ]\n");
@@ -263,11 +264,15 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
       putLines(out, s,
                "      children [\n"
                "        Shape {\n"
-               "          appearance Appearance {\n"
-               "            material Material { diffuseColor 0.80 0.64 0.55 }\n");
+               "          appearance Appearance {\n");
+      // A textured segment's material is white: browsers that multiply the texture by the
+      // diffuse colour (X3D's rule) then show it as those that replace it (VRML97's).
       if (const auto tex = info.textures.find(seg); tex != info.textures.end()) {
+        put(out, s, "            material Material { diffuseColor 1 1 1 }\n");
         put(out, s, "            texture ImageTexture { url ", quoted(tex->second),
             " repeatS FALSE repeatT FALSE }\n");
+      } else {
+        put(out, s, "            material Material { diffuseColor 0.80 0.64 0.55 }\n");
       }
       putLines(out, s,
                "          }\n"

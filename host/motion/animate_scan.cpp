@@ -24,11 +24,20 @@ AnimateResult animateScan(const AnimateRequest& req) {
   const exporter::HumanoidFrame frame = exporter::humanoidFrame(body);
   const std::vector<exporter::Mesh> meshes = exporter::buildMeshes(body, frame);
   fs::create_directories(req.out_dir);
+  // The textures beside the animation, named relative to it: the output directory can be
+  // moved, copied or served over HTTP whole.
   std::map<std::string, std::string> textures;
   for (const auto& m : meshes) {
-    const fs::path t = req.scan_dir / ("texture_" + m.segment + ".png");
-    if (fs::exists(t))
-      textures[m.segment] = fs::relative(t, req.out_dir).generic_string();
+    const std::string name = "texture_" + m.segment + ".png";
+    const fs::path t = req.scan_dir / name;
+    if (!fs::exists(t))
+      continue;
+    std::error_code ec;
+    fs::copy_file(t, req.out_dir / name, fs::copy_options::overwrite_existing, ec);
+    if (ec)
+      throw AnimateError((req.out_dir / name).string() +
+                         ": cannot copy the texture there: " + ec.message());
+    textures[m.segment] = name;
   }
   scan::writeFileAtomic(req.out_dir / "animation.wrl",
                         writeAnimatedVrml(body, meshes, frame, angles, req.fps, textures,

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The sample's tracked angles drive its model: the animated VRML is read by an independent
 # VRML97 reader (view3dscene's tovrmlx3d, which exits 0 even on errors: its stderr must be
-# empty), has one interpolator and two ROUTEs per arm joint, and a posed overlay per frame.
+# empty), has one interpolator and two ROUTEs per arm joint, a posed overlay per frame, DEF-named
+# viewpoints, and untinted textures beside it.
 # Usage: animate_sample.sh BODYBOOTH_HOST SCANDIR CAMERAS ANGLES FRAMES WORKDIR
 set -u
 host=$1 scan=$2 cameras=$3 angles=$4 frames=$5 work=$6
@@ -16,4 +17,18 @@ tovrmlx3d "$wrl" --encoding classic > /dev/null 2> "$work/reader.txt" || fail "t
 [ "$(grep -c 'OrientationInterpolator {' "$wrl")" -eq 6 ] || fail "not 6 interpolators"
 [ "$(grep -c '^ROUTE ' "$wrl")" -eq 12 ] || fail "not 12 ROUTEs"
 [ "$(ls "$work/posed" | wc -l)" -eq "$(ls "$frames" | wc -l)" ] || fail "not one overlay per frame"
+# The textures are beside the animation, named relative to it: the directory moved elsewhere
+# still has every one.
+grep -q '^DEF front Viewpoint' "$wrl" && grep -q '^DEF side Viewpoint' "$wrl" ||
+  fail "the viewpoints have no DEF names"
+moved="$work.moved"
+rm -rf "$moved" && cp -r "$work" "$moved"
+urls=$(grep -o 'ImageTexture { url "[^"]*"' "$moved/animation.wrl" | sed 's/.*url "\(.*\)"/\1/')
+[ -n "$urls" ] || fail "no textures in the animation"
+for u in $urls; do
+  case "$u" in */*) fail "texture url $u is not a file beside the animation" ;; esac
+  [ -s "$moved/$u" ] || fail "texture $u is not beside the moved animation"
+done
+if grep -B1 'ImageTexture' "$wrl" | grep -q 'diffuseColor 0.80'; then fail "a texture is tinted"; fi
+rm -rf "$moved"
 echo "animation behaves"
