@@ -167,8 +167,9 @@ if(BODYBOOTH_BUILD_HOST)
                      ${CMAKE_CURRENT_BINARY_DIR}/cli-track-s1/angles.csv
                      ${PROJECT_SOURCE_DIR}/tests/data/booth-s1/tracking/frames
                      ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
+    # The model's textures come from the sample's reconstruction, finished before it.
     set_tests_properties(cli.host_animate_sample PROPERTIES
-                         FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles")
+                         FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles;sample_model")
   endif()
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)
@@ -190,7 +191,7 @@ if(BODYBOOTH_BUILD_HOST)
            COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
                    --cameras ${CMAKE_CURRENT_BINARY_DIR}/cameras-s1.json)
   set_tests_properties(cli.host_reconstruct_sample PROPERTIES
-                       FIXTURES_REQUIRED "sample_scan;sample_cameras"
+                       FIXTURES_REQUIRED "sample_scan;sample_cameras" FIXTURES_SETUP sample_model
                        PASS_REGULAR_EXPRESSION "1 scans: 1 reconstructed, 0 failed")
   add_test(NAME cli.host_reconstruct_no_camera_file
            COMMAND bodybooth-host reconstruct ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1
