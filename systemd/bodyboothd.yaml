@@ -97,6 +97,14 @@ joints:
   skeleton_t_angle_deg: 165
   max_arm_tilt_deg: 25      # pose checks: T-pose upper arms within this of horizontal…
   min_elbow_flexion_deg: 30 # …and the joint view's elbows bent at least this much
+legs:                       # the lower body; every figure a fraction of the body's height
+  hip_from_top: 0.47        # hip joints this far below the head top (Drillis & Contini: 0.530 up)
+  knee_ratio: 0.499         # the knee this far from the hip towards the ankle
+  ankle_from: 0.04          # the ankle: the shank's narrowest row this far…
+  ankle_to: 0.1             # …to this far above the floor
+  axis_margin: 0.03         # the thigh's axis fitted clear of the crotch and the knee by this
+  min_crotch_height: 0.38   # a leg gap starting lower is no crotch (thighs touch, or a skirt)
+  sole_band: 0.012          # side view: heel and toe taken this close to the floor
 keep_colour: true           # ship colour images for texture mapping (false: silhouettes only)
 
 # The link to the host server (TLS with certificates from `bodybooth-certs`). Without this

@@ -35,6 +35,7 @@ bodybooth_test(appliance_vision_test
           appliance/vision/chain_code_test.cpp appliance/vision/corners_test.cpp
           appliance/vision/skeleton_test.cpp appliance/vision/joints_test.cpp
           appliance/vision/tracking_test.cpp appliance/vision/light_drift_test.cpp
+          appliance/vision/legs_test.cpp
   DEPS bodybooth_vision bodybooth_synth)
 bodybooth_test(appliance_pipeline_test
   SOURCES appliance/pipeline/sample_booth_test.cpp appliance/pipeline/bad_input_test.cpp

@@ -143,6 +143,16 @@ void readVision(config::Section& root, DaemonConfig& c) {
     s.get("max_arm_tilt_deg", joints.max_arm_tilt_deg);
     s.get("min_elbow_flexion_deg", joints.min_elbow_flexion_deg);
   });
+  vision::LegOptions& legs = c.session.pipeline.legs;
+  root.section("legs", [&](config::Section& s) {
+    s.get("hip_from_top", legs.hip_from_top);
+    s.get("knee_ratio", legs.knee_ratio);
+    s.get("ankle_from", legs.ankle_from);
+    s.get("ankle_to", legs.ankle_to);
+    s.get("axis_margin", legs.axis_margin);
+    s.get("min_crotch_height", legs.min_crotch_height);
+    s.get("sole_band", legs.sole_band);
+  });
 }
 
 void readUplink(config::Section& u, DaemonConfig& c) {

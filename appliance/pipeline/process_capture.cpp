@@ -101,6 +101,7 @@ void PipelineOptions::check() const {
   segmentation.check();
   silhouette.check();
   joints.check();
+  legs.check();
 }
 
 fs::path captureImagePath(const fs::path& capture_dir, ViewId view) {
@@ -307,6 +308,18 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
   }
   analyse(ViewId::Side,
           [&](const vision::Silhouette& s) { return vision::analyseSideView(s, options.joints); });
+  // The lower body of the T-pose views: the front view parts the legs, the side view gives
+  // their depth and the feet.
+  if (ready(ViewId::Front)) {
+    vision::locateLegJoints(*outcomes[ViewId::Front].silhouette, options.legs,
+                            outcomes[ViewId::Front].analysis);
+    recordFailure(ViewId::Front);
+  }
+  if (ready(ViewId::Side)) {
+    vision::locateSideLegJoints(*outcomes[ViewId::Side].silhouette, options.legs,
+                                outcomes[ViewId::Side].analysis);
+    recordFailure(ViewId::Side);
+  }
 
   for (const auto& [side, lengths] : {std::pair{"l_", body.left}, std::pair{"r_", body.right}}) {
     if (!lengths)
@@ -336,6 +349,8 @@ scan::Manifest processCapture(const CaptureImages& capture, const fs::path& out_
     for (const auto& [name, p] : o.analysis.joints) {
       record.joints[name] = Eigen::Vector2d(p.x, p.y);
     }
+    if (o.analysis.floor_row)
+      record.floor_row = *o.analysis.floor_row;
     record.quality.insert(record.quality.end(), o.analysis.quality.begin(),
                           o.analysis.quality.end());
     const cv::Mat overlay = vision::drawOverlay(

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "appliance/vision/joints.hpp"
+#include "appliance/vision/legs.hpp"
 #include "appliance/vision/segmentation.hpp"
 #include "appliance/vision/silhouette.hpp"
 #include "appliance/vision/tracking.hpp"
@@ -33,6 +34,7 @@ struct PipelineOptions {
   vision::SegmentationOptions segmentation;
   vision::SilhouetteOptions silhouette;
   vision::JointOptions joints;
+  vision::LegOptions legs;
   bool keep_colour = true;  // ship colour images for texture mapping (privacy setting)
   void check() const;
 };

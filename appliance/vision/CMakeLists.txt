@@ -1,6 +1,6 @@
 set(bodybooth_vision_sources
     segmentation.cpp plate_kernel.cpp light_drift.cpp silhouette.cpp chain_code.cpp corners.cpp skeleton.cpp
-    joints.cpp overlay.cpp tracking.cpp)
+    joints.cpp legs.cpp overlay.cpp tracking.cpp)
 # The plate segmentation kernel by hand for AVX2 and AVX-512, each file built for its
 # instruction set and picked at run time (plate_kernel.cpp); elsewhere the portable loop.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

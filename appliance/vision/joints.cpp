@@ -200,7 +200,8 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
     return false;
   }
   const int top = slices.back().y;
-  const int head_limit = top + static_cast<int>(o.head_height * h);
+  // The head's widest row lies above the shoulders' line, however far head_height reaches.
+  const int head_limit = std::min(top + static_cast<int>(o.head_height * h), lowest_row - 1);
   // Widest row of the head, from the top down until the neck has begun (a row a sixth
   // narrower than the widest so far), then the narrowest row below it (above lowest_row).
   // Square, heavy shoulders under a short neck reach into head_height: without the stop, a

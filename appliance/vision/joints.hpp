@@ -89,10 +89,12 @@ struct ViewAnalysis {
   std::vector<cv::Point> contour;  // boundary above the cut line
   std::vector<Corner> corners;     // boundary corners
   cv::Mat skeleton;                // joint view: local maxima of the chamfer distance, CV_8U
-  std::vector<std::vector<cv::Point>> arm_chains;  // joint view: modified chain codes
-  std::vector<Corner> arm_corners;                 // joint view: corners on the arm chains
-  std::vector<std::string> quality;                // flags
-  std::optional<StepFailure> failure;              // the first step that failed
+  std::vector<std::vector<cv::Point>> arm_chains;    // joint view: modified chain codes
+  std::vector<Corner> arm_corners;                   // joint view: corners on the arm chains
+  std::vector<std::vector<cv::Point>> leg_outlines;  // below the cut line (legs.hpp)
+  std::optional<int> floor_row;                      // the feet's lowest row (legs.hpp)
+  std::vector<std::string> quality;                  // flags
+  std::optional<StepFailure> failure;                // the first step that failed
 };
 
 // Front view and arms-side view (T-pose): armpits, shoulders, neck, head top.

@@ -14,7 +14,8 @@ const cv::Scalar kText(255, 255, 255);
 const cv::Scalar kFeature(255, 160, 0);
 
 bool isJoint(const std::string& name) {
-  for (const char* joint : {"shoulder", "elbow", "wrist", "fingertip", "head_top", "skullbase"}) {
+  for (const char* joint : {"shoulder", "elbow", "wrist", "fingertip", "head_top", "skullbase",
+                            "hip", "knee", "ankle"}) {
     const std::string j(joint);
     if (name == j || name == "l_" + j || name == "r_" + j)
       return true;
@@ -47,6 +48,14 @@ cv::Mat drawOverlay(const cv::Mat& image, const Silhouette* silhouette,
                         : silhouette->cut == Silhouette::Cut::kStature ? "cut line (no leg gap)"
                                                                        : "cut line (leg gap)";
     cv::putText(out, label, {8, *silhouette->cut_row - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, kCut,
+                1);
+  }
+  for (const auto& leg : analysis.leg_outlines) {
+    cv::polylines(out, leg, true, kChain, 1, cv::LINE_8);
+  }
+  if (analysis.floor_row) {
+    cv::line(out, {0, *analysis.floor_row}, {out.cols - 1, *analysis.floor_row}, kCut, 1);
+    cv::putText(out, "floor", {8, *analysis.floor_row - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, kCut,
                 1);
   }
   if (!analysis.skeleton.empty()) {

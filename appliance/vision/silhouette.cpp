@@ -8,30 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "appliance/vision/runs.hpp"
+
 namespace bodybooth::vision {
 namespace {
-
-struct Run {
-  int begin;  // first subject column
-  int end;    // one past the last
-};
-
-std::vector<Run> runsOfRow(const cv::Mat& mask, int y, int x0, int x1) {
-  std::vector<Run> runs;
-  const uint8_t* row = mask.ptr<uint8_t>(y);
-  int x = x0;
-  while (x < x1) {
-    while (x < x1 && !row[x])
-      ++x;
-    if (x >= x1)
-      break;
-    const int begin = x;
-    while (x < x1 && row[x])
-      ++x;
-    runs.push_back({begin, x});
-  }
-  return runs;
-}
 
 // A morphological operation with a square element of `px` (odd; 1 = none), in place.
 void morphology(cv::Mat& m, cv::MorphTypes op, int px) {

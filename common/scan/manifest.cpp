@@ -136,6 +136,11 @@ class Reader {
         v.joints[name] = Eigen::Vector2d(number(xy[0], at + "[0]"), number(xy[1], at + "[1]"));
       }
     }
+    if (const auto it = value.find("floor_row"); it != value.end() && !it->is_null()) {
+      v.floor_row = number(*it, where + ".floor_row");
+      if (!(*v.floor_row >= 0 && *v.floor_row < v.size.height))
+        fail(where + ".floor_row", "not a row of the view's image");
+    }
     if (const auto it = value.find("cut_row"); it != value.end() && !it->is_null()) {
       v.cut_row = number(*it, where + ".cut_row");
     }
@@ -176,6 +181,8 @@ json viewToJson(const View& v) {
   }
   j["joints"] = joints;
   j["cut_row"] = v.cut_row ? json(*v.cut_row) : json(nullptr);
+  if (v.floor_row)
+    j["floor_row"] = *v.floor_row;
   j["quality"] = v.quality;
   if (v.light_drift) {
     const Eigen::Vector3d& g = v.light_drift->gain_rgb;

@@ -56,9 +56,10 @@ struct View {
   std::string colour;   // colour image for texture mapping; empty when withheld
   // Named 2D joints and feature points, image pixels (x right, y down, (0,0) = centre of the
   // top-left pixel). Names: H-Anim joints (skullbase, l_shoulder, …) and feature points
-  // (head_top, l_armpit, l_fingertip, …); left/right are the subject's.
+  // (head_top, l_armpit, l_fingertip, crotch, r_heel, …); left/right are the subject's.
   std::map<std::string, Eigen::Vector2d> joints;
   std::optional<double> cut_row;          // px; silhouette rows below it are not modelled
+  std::optional<double> floor_row;        // px; the feet's lowest row (the floor contact line)
   std::vector<std::string> quality;       // quality flags, e.g. "cut_line_fixed_by_config"
   std::optional<LightDrift> light_drift;  // unset: not measured (segmentation did not run)
   std::optional<StepError> error;

@@ -24,6 +24,8 @@ Manifest sampleManifest() {
   front.joints["l_shoulder"] = {693.75, 463.5};
   front.joints["head_top"] = {641.5, 354.0};
   front.cut_row = 638;
+  front.floor_row = 892;
+  front.joints["l_knee"] = {684.0, 722.8};
   front.quality = {"no_leg_gap"};
   front.light_drift = LightDrift{{1.036, 0.996, 0.946}, 0.89};
   m.views[ViewId::Front] = front;
@@ -116,6 +118,7 @@ TEST(ManifestTest, RejectsForeignNewerAndMalformedManifests) {
   expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1], "agreement": 1.5}}}})",
                  "views.front.light_drift.agreement");
   expectRejected(front + R"("light_drift": {"gain_rgb": [1, 1, 1]}}}})", "views.front.light_drift");
+  expectRejected(front + R"("floor_row": 960}}})", "views.front.floor_row: not a row");
 }
 
 // Randomised corruption: every mutation of a valid manifest is either read back or rejected

@@ -87,12 +87,15 @@ TEST(DaemonConfigTest, VisionAndUplinkSectionsAreRead) {
   const DaemonConfig c = parseConfig(
       "appliance_id: b7\nspool_dir: /s\nsegmentation: {chroma_threshold: 9.5}\n"
       "silhouette: {cut_row: 700}\njoints: {contour_t_angle_deg: 150}\nkeep_colour: false\n"
+      "legs: {hip_from_top: 0.46, ankle_to: 0.12}\n"
       "uplink: {host: h, port: 9000, ca: /ca, cert: /c, key: /k, heartbeat_ms: 100}\n",
       "x");
   EXPECT_FLOAT_EQ(c.session.pipeline.segmentation.chroma_threshold, 9.5f);
   EXPECT_EQ(c.session.pipeline.silhouette.fixed_cut_row, 700);
   EXPECT_DOUBLE_EQ(c.session.pipeline.joints.contour_t_angle_deg, 150);
   EXPECT_FALSE(c.session.pipeline.keep_colour);
+  EXPECT_DOUBLE_EQ(c.session.pipeline.legs.hip_from_top, 0.46);
+  EXPECT_DOUBLE_EQ(c.session.pipeline.legs.ankle_to, 0.12);
   ASSERT_TRUE(c.uplink);
   EXPECT_EQ(c.uplink->host, "h");
   EXPECT_EQ(c.uplink->port, 9000);
@@ -106,6 +109,8 @@ TEST(DaemonConfigTest, VisionAndUplinkSectionsAreRead) {
   EXPECT_EQ(error("spool_dir: /s\nuplink: {host: h, ca: a, cert: c, key: k, port: 0}\n"),
             "booth.yaml:2: uplink.port 0 is not a TCP port");
   EXPECT_NE(error("spool_dir: /s\nsegmentation: {coverage: 2}\n").find("coverage"),
+            std::string::npos);
+  EXPECT_NE(error("spool_dir: /s\nlegs: {ankle_from: 0.2}\n").find("ankle_from"),
             std::string::npos);
 }
 
