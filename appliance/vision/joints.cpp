@@ -102,7 +102,7 @@ CornerOptions scaled(double t_arm, double t_d, double t_angle, double h) {
 // Armpits (§5.4 step 1): the lowest concave boundary corners near the body's centre column
 // that have the arm above them, one per side.
 bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vector<Corner>& corners,
-                   double h, double centre_x, int bottom_row, const JointOptions& o,
+                   double h, double centre_x, int top_row, int bottom_row, const JointOptions& o,
                    ViewAnalysis& out) {
   const double above = std::max(3.0, 0.02 * h);
   for (const Side& side : {kLeft, kRight}) {
@@ -122,6 +122,10 @@ bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vecto
       if (!inside(mask, static_cast<int>(c.point.x), static_cast<int>(c.point.y - above))) {
         continue;  // nothing above: no arm
       }
+      // Armpits are in the upper body: the notch under a belly that overhangs slimmer thighs
+      // opens downwards with the body above it too.
+      if (c.point.y > top_row + o.max_armpit_depth * h)
+        continue;
       if (!best || c.point.y > best->point.y)
         best = &c;
     }
@@ -450,6 +454,7 @@ void JointOptions::check() const {
   positive(skeleton_t_arm, "skeleton_t_arm");
   positive(skeleton_t_d, "skeleton_t_d");
   positive(torso_half_width, "torso_half_width");
+  positive(max_armpit_depth, "max_armpit_depth");
   positive(head_height, "head_height");
   positive(neck_search, "neck_search");
   positive(wrist_window, "wrist_window");
@@ -581,7 +586,8 @@ ViewAnalysis analyseTPose(const Silhouette& silhouette, const JointOptions& o) {
   const cv::Mat mask = cutMask(silhouette);
   const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
   const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
-  if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
+  if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, silhouette.bbox.y,
+                     bottom, o, out)) {
     return out;
   }
   const cv::Point2d ls = out.joints["l_shoulder"];
@@ -708,7 +714,8 @@ ViewAnalysis analyseJointView(const Silhouette& silhouette, const Joints2D* fron
   } else {
     const Contour contour = boundaryWithCorners(mask, silhouette.bbox, h, o, out);
     const int bottom = silhouette.cut_row.value_or(silhouette.bbox.y + silhouette.bbox.height);
-    if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, bottom, o, out)) {
+    if (!findShoulders(mask, contour, out.corners, h, silhouette.centroid.x, silhouette.bbox.y,
+                       bottom, o, out)) {
       return out;
     }
   }

@@ -39,6 +39,10 @@ struct JointOptions {
   double skeleton_gap = 0.06;         // widest skeleton gap the chain bridges (fraction of H)
   // Armpits lie closer than this to the body's centre column (fraction of H); hands do not.
   double torso_half_width = 0.3;
+  // Armpits lie at most this far below the head top (fraction of H; the axilla is at 0.72–
+  // 0.75 of stature above the floor in surveys of adults). The notch under a belly that
+  // overhangs slimmer thighs also opens downwards with the body above it, lower down.
+  double max_armpit_depth = 0.36;
   double head_height = 0.13;  // the head's widest row is within this of the top (fraction of H)
   double neck_search = 0.2;   // side view: the neck lies within this below the top (fraction of H)
   ElbowRefinement elbow_refinement = ElbowRefinement::kAxisIntersection;

@@ -25,8 +25,8 @@ struct LegOptions {
   // The knee divides hip → ankle at this fraction from the hip: (0.530 − 0.285) /
   // (0.530 − 0.039) in the same table. (The legs' width profiles were tried for it: the
   // narrowest row between thigh and calf lay 4–7 cm below the knee joint on the second
-  // photoreal person and on synthetic legs with calves, and nowhere in particular in
-  // straight trousers.)
+  // photoreal person and on the synthetic people, and nowhere in particular in straight
+  // trousers.)
   double knee_ratio = 0.499;
   // The ankle: each leg's narrowest row from ankle_from to ankle_to above the floor
   // (fractions of H): a shank is narrowest just above the malleoli, which are at about 0.039

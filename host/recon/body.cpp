@@ -207,6 +207,30 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     onMid("skullbase");
   }
 
+  // The legs' joints (the whole body, 2D from the appliance): the hips and the crotch on the
+  // mid-plane, as the arms' joints; knees and ankles where the front view's ray meets the
+  // plane of the side view's column through them: the side view gives their depth, the front
+  // view, which sees the legs apart, their breadth and height.
+  for (const char* name : {"l_hip", "r_hip", "crotch"}) {
+    if (in.front.joints.contains(name))
+      onMid(name);
+  }
+  for (const char* name : {"l_knee", "r_knee", "l_ankle", "r_ankle"}) {
+    const auto f = in.front.joints.find(name);
+    const auto s = in.side.joints.find(name);
+    if (f == in.front.joints.end() || s == in.side.joints.end())
+      continue;
+    const Vec3 centre = side.ray(s->second).origin;
+    const Vec3 normal =
+        (side.ray(s->second).direction.cross(side.ray(s->second + Vec2(0, 100)).direction))
+            .normalized();
+    const auto p = onPlane(front, f->second, geom::Plane::fromPointNormal(centre, normal));
+    if (!p)
+      throw ReconError(std::string("integration: the front view's ray of ") + name +
+                       " misses the side view's plane through it");
+    body.joints[name] = *p;
+  }
+
   // Arms and hands (§6.3).
   for (const std::string side_name : {"l", "r"}) {
     const std::string p = side_name + "_";

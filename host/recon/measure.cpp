@@ -53,6 +53,21 @@ Measurements measure(const Body& body) {
   }
   length("arm_span", "l_fingertip", "r_fingertip");
   length("shoulder_breadth", "l_shoulder", "r_shoulder");
+  // The whole body, where the scan has the legs' joints.
+  m.lengths_mm["stature"] = 1000.0 * m.stature_m;
+  m.length_methods["stature"] =
+      "head_top above the floor (z = 0 in the cube's world frame), vertical";
+  if (j.contains("crotch")) {
+    m.lengths_mm["crotch_height"] = 1000.0 * j.at("crotch").z();
+    m.length_methods["crotch_height"] =
+        "the top of the gap between the legs above the floor, vertical: the inside leg";
+  }
+  for (const std::string s : {"l", "r"}) {
+    if (j.contains(s + "_hip") && j.contains(s + "_knee"))
+      length(s + "_upper_leg", s + "_hip", s + "_knee");
+    if (j.contains(s + "_knee") && j.contains(s + "_ankle"))
+      length(s + "_lower_leg", s + "_knee", s + "_ankle");
+  }
 
   // The chest at 0.72 × stature (nipple height, as anthropometric surveys take it), but
   // never nearer the armpits than garment charts measure it (1 in below the armhole): above

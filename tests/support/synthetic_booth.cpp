@@ -204,17 +204,88 @@ Skeleton build(const BodyShape& b, Pose pose) {
                              b.trousers,
                              b.trousers});
   }
-  // Legs, feet apart, or straight down and touching.
-  const double leg_radius = 0.062 * k * b.leg_scale;
-  const double foot_x = b.feet_apart ? 0.13 * k : 0.9 * leg_radius;
-  const double hip_x = b.feet_apart ? 0.09 * k : 0.9 * leg_radius;
+  // Legs, feet apart, or straight down and pressed together (no gap anywhere between them):
+  // a thigh that tapers from the hip to the
+  // knee, a calf below the knee, a slim ankle and a foot reaching forward of it, in the
+  // trousers' colour (shoes alike). The joints: the hip joint inside the pelvis, the knee and
+  // the ankle on the straight line from it to the foot.
+  const double leg_scale = b.leg_scale;
+  const double knee_radius = 0.048 * k * leg_scale;
+  const double calf_radius = 0.056 * k * leg_scale;
+  const double ankle_radius = 0.032 * k * leg_scale;
+  const double foot_x = b.feet_apart ? 0.13 * k : 0.9 * ankle_radius;
+  // The thighs no wider than the pelvis where they can (a thigh's outer edge is the hips'
+  // outline), and never slimmer than the calves.
+  const double hip_x = b.feet_apart ? 0.09 * k : 0.9 * ankle_radius;
+  const double thigh_radius =
+      std::min(0.085 * k * leg_scale, std::max(0.95 * (hips - 0.09 * k), 1.1 * calf_radius));
+  const double knee_z = b.knee_height > 0 ? b.knee_height : 0.285 * b.stature;
+  const double ankle_z = b.ankle_height > 0 ? b.ankle_height : 0.039 * b.stature;
+  const double foot_length = 0.152 * b.stature;
+  // An ellipsoid from `from` to `to` (its long semi-axis half their distance and `stretch`
+  // more), `radius` across.
+  auto spindle = [&](const Vec3& from, const Vec3& to, double radius, double stretch) {
+    const Vec3 axis = (to - from).normalized();
+    Eigen::Matrix3d axes;
+    axes.col(2) = axis;
+    axes.col(0) = axis.cross(Vec3::UnitY()).normalized();
+    axes.col(1) = axes.col(2).cross(axes.col(0));
+    sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                             0.5 * (from + to),
+                             {},
+                             {radius, radius, (0.5 + stretch) * (to - from).norm()},
+                             b.trousers,
+                             b.trousers,
+                             axes});
+  };
   for (int side : {-1, 1}) {
+    const std::string p = side > 0 ? "l_" : "r_";
+    const Vec3 hip(side * hip_x, 0, b.hip_height);
+    const Vec3 ankle(side * foot_x, 0, ankle_z);
+    const Vec3 knee = hip + (ankle - hip) * ((b.hip_height - knee_z) / (b.hip_height - ankle_z));
+    sk.joints[p + "hip"] = hip;
+    sk.joints[p + "knee"] = knee;
+    sk.joints[p + "ankle"] = ankle;
+    // The thigh's bulk in its upper two thirds, over a capsule as slim as the knee.
+    spindle(hip + 0.05 * (knee - hip), knee - 0.3 * (knee - hip), thigh_radius, 0.25);
+    sk.primitives.push_back(
+        {Primitive::Kind::Capsule, hip, knee, {knee_radius, 0, 0}, b.trousers, b.trousers});
+    // The calf below the knee, over a shank that narrows to the ankle.
+    spindle(knee + 0.12 * (ankle - knee), knee + 0.6 * (ankle - knee), calf_radius, 0.1);
     sk.primitives.push_back({Primitive::Kind::Capsule,
-                             {side * hip_x, 0, b.hip_height - 0.06 * k},
-                             {side * foot_x, 0, leg_radius},
-                             {leg_radius, 0, 0},
+                             knee,
+                             knee + 0.5 * (ankle - knee),
+                             {0.5 * (knee_radius + ankle_radius), 0, 0},
                              b.trousers,
                              b.trousers});
+    // The shank narrows down to the ankle, where the malleoli widen it again.
+    spindle(knee + 0.5 * (ankle - knee), ankle, 0.5 * (knee_radius + ankle_radius), -0.1);
+    sk.primitives.push_back(
+        {Primitive::Kind::Capsule, knee, ankle, {ankle_radius, 0, 0}, b.trousers, b.trousers});
+    sk.primitives.push_back({Primitive::Kind::Ellipsoid,
+                             ankle,
+                             {},
+                             {1.15 * ankle_radius, 1.1 * ankle_radius, 0.9 * ankle_radius},
+                             b.trousers,
+                             b.trousers});
+    // The foot: a capsule lying on the floor, the heel a quarter of its length behind the
+    // ankle, the toes the rest forward (-Y); heel and toe are its ends.
+    const double r = 0.35 * ankle_z * std::max(1.0, leg_scale);
+    const Vec3 heel = {ankle.x(), ankle.y() + 0.25 * foot_length, r};
+    const Vec3 toe = {ankle.x(), ankle.y() - 0.75 * foot_length, r};
+    sk.joints[p + "heel"] = heel;
+    sk.joints[p + "toe"] = toe;
+    // Two capsules side by side: a foot is wider than it is high, and wider on heavy legs.
+    const double across = std::min(0.9, 0.7 * leg_scale) * r;
+    for (double offset : {-across, across}) {
+      const Vec3 beside(offset, 0, 0);
+      sk.primitives.push_back({Primitive::Kind::Capsule,
+                               heel + beside - Vec3(0, r, 0),
+                               toe + beside + Vec3(0, r, 0),
+                               {r, 0, 0},
+                               b.trousers,
+                               b.trousers});
+    }
   }
   // Arms.
   const double upper_elevation = pose.upper_elevation_deg;
@@ -401,6 +472,11 @@ BodyShape populationShape(unsigned seed) {
   b.loose_shirt = seed % 4 == 1;
   b.skirt = seed % 5 == 0;
   b.feet_apart = b.skirt || chance(0.9);
+  // The legs' proportions, from a stream of their own (the people above stay who they were):
+  // knee and ankle heights each within about ±5 % and ±10 % of the table's.
+  std::mt19937 legs(seed * 40503u + 7u);
+  b.knee_height = 0.285 * b.stature * std::uniform_real_distribution<double>(0.95, 1.05)(legs);
+  b.ankle_height = 0.039 * b.stature * std::uniform_real_distribution<double>(0.9, 1.1)(legs);
   return b;
 }
 

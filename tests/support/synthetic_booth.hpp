@@ -66,8 +66,8 @@ struct BodyShape {
   // arm) above the bones at the elbow, palms forward.
   double elbow_depth = 0;
   double torso_half_depth = 0.12;
-  double hip_height = 0.90;
-  bool feet_apart = true;  // false: the legs stand together, no gap between them
+  double hip_height = 0.90;  // the hip joints above the floor
+  bool feet_apart = true;    // false: the legs stand together, no gap between them
   // The build, beyond the proportions (each default is the basic body's). Joints never move
   // with them: the shoulder joints stay at ±shoulder_half_width whatever the chest's width.
   double chest_half_width = 0;  // the torso's half-width (0: 0.95 × shoulder_half_width)
@@ -76,6 +76,8 @@ struct BodyShape {
   double bust = 0;              // how far a bust stands forward of the chest (0: none)
   double belly = 0;             // how far a belly stands forward and sideways (0: none)
   double leg_scale = 1;         // the legs' girth against the basic body's
+  double knee_height = 0;       // the knee joints above the floor (0: 0.285 × stature)
+  double ankle_height = 0;      // the ankle joints above the floor (0: 0.039 × stature)
   double hair = 0;              // the hair's thickness over the skull (stature includes it)
   enum class Top { Sleeveless, ShortSleeves, LongSleeves } top = Top::Sleeveless;
   bool loose_shirt = false;        // the shirt stands 2.5 cm off the torso, down over the hips
@@ -121,7 +123,8 @@ struct ElbowOffsets {
 };
 ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera);
 
-// The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase).
+// The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase; hips,
+// knees, ankles, and the feet's heel and toe points on the floor).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
 
 // The two background plates and the four views of one person, by view name ("front",

@@ -42,6 +42,7 @@ TEST_P(PopulationTest, SilhouettesAndJoints) {
     ADD_FAILURE() << e.step << ": " << e.reason;
   double worst_iou = 1;
   std::vector<double> errors;
+  std::vector<double> leg_errors;
   std::string worst_joint;
   double worst = 0;
   for (const auto& [view, name] : views) {
@@ -73,8 +74,42 @@ TEST_P(PopulationTest, SilhouettesAndJoints) {
         }
       }
     }
+    // The lower body: hips, knees and ankles in the front view; in the side view the knees'
+    // and ankles' columns (their depth; the heights are the front view's) and the near foot.
+    // The whole body's targets are 30 mm for the hips and 20 mm for knees and ankles, about
+    // 9 and 6 px here. The bounds are what the proportions reach today (the population's
+    // hip and knee heights vary by ±3 % and ±5 % of stature): not those targets yet.
+    struct LegJoint {
+      const char* name;
+      double bound;  // px
+    };
+    std::vector<LegJoint> legs;
+    if (view == ViewId::Front)
+      legs = {{"l_hip", 17},  {"r_hip", 17},   {"l_knee", 14},
+              {"r_knee", 14}, {"l_ankle", 12}, {"r_ankle", 12}};
+    else if (view == ViewId::Side)
+      // The far foot stands higher in this view (it is farther away) and its toes can widen
+      // the rows the ankle is sought in.
+      legs = {{"r_knee", 3}, {"r_ankle", 11}, {"r_heel", 3}, {"r_toe", 3}};
+    // Legs pressed together from hip to foot (the synthetic booth's way: no gap anywhere)
+    // put the hip joints beside each other, where nobody's are; the product flags one
+    // lower-body part and places the hips on its halves.
+    const bool pressed_together = !shape.feet_apart;
+    for (const auto& [j, bound] : legs) {
+      ASSERT_TRUE(record.joints.contains(j)) << name << " has no " << j;
+      if (pressed_together && std::string(j).ends_with("hip"))
+        continue;
+      const Eigen::Vector2d d = record.joints.at(j) - r.joints.at(j);
+      const double e = view == ViewId::Side ? std::abs(d.x()) : d.norm();
+      std::printf(" %s %.1f", j, e);
+      leg_errors.push_back(e);
+      EXPECT_LE(e, bound) << name << " " << j;
+    }
     std::printf("\n");
   }
+  std::sort(leg_errors.begin(), leg_errors.end());
+  std::printf("  legs: median %.1f max %.1f px\n", leg_errors[leg_errors.size() / 2],
+              leg_errors.back());
   std::sort(errors.begin(), errors.end());
   ASSERT_FALSE(errors.empty());
   const double median = errors[errors.size() / 2];

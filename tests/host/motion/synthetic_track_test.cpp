@@ -51,9 +51,11 @@ TEST_P(SyntheticTrackTest, AnglesOfAnUnseenPersonInRandomPoses) {
   fs::remove_all(root);
   synth::writeCapture(shape, root / "capture", {1280, 960}, seed);
   std::vector<scan::StepError> errors;
-  ASSERT_TRUE(pipeline::processCapture(pipeline::loadCapture(root / "capture", errors),
-                                       root / "scan", {}, errors)
-                  .ok());
+  const scan::Manifest scan = pipeline::processCapture(
+      pipeline::loadCapture(root / "capture", errors), root / "scan", {}, errors);
+  for (const scan::StepError& e : scan.errors)
+    ADD_FAILURE() << e.step << ": " << e.reason;
+  ASSERT_TRUE(scan.ok());
 
   const synth::PinholeCamera camera = synth::frontCamera({640, 480});
   const cv::Mat plate = synth::renderPlate(camera, seed * 11 + 1);
