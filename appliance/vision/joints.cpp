@@ -100,7 +100,7 @@ CornerOptions scaled(double t_arm, double t_d, double t_angle, double h) {
 }
 
 // Armpits (§5.4 step 1): the lowest concave boundary corners near the body's centre column
-// that have the arm above them, one per side.
+// and in the upper body (max_armpit_depth) that have the arm above them, one per side.
 bool findShoulders(const cv::Mat& mask, const Contour& contour, const std::vector<Corner>& corners,
                    double h, double centre_x, int top_row, int bottom_row, const JointOptions& o,
                    ViewAnalysis& out) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,7 +20,15 @@ struct LegOutline {
   std::vector<int> end;
   int bottom_row() const { return top_row + static_cast<int>(begin.size()) - 1; }
   // Each row's outline as a closed polygon (down the first columns, up the last ones).
-  std::vector<cv::Point> polygon() const;
+  std::vector<cv::Point> polygon() const {
+    std::vector<cv::Point> p;
+    p.reserve(2 * begin.size());
+    for (size_t i = 0; i < begin.size(); ++i)
+      p.emplace_back(begin[i], top_row + static_cast<int>(i));
+    for (size_t i = end.size(); i-- > 0;)
+      p.emplace_back(end[i] - 1, top_row + static_cast<int>(i));
+    return p;
+  }
 };
 
 // A standing silhouette's box: its height H, top and lowest rows, first column and one past
@@ -48,15 +57,13 @@ int width(const LegOutline& leg, int y) {
 }
 
 // The leg's middle column at row y, averaged over the rows within ±2 of it that the outline
-// has (pixel centres).
+// has (pixel centres); y is one of its rows.
 double middleNear(const LegOutline& leg, int y) {
+  const int from = std::max(y - 2, leg.top_row), to = std::min(y + 2, leg.bottom_row());
   double sum = 0;
-  int n = 0;
-  for (int r = std::max(y - 2, leg.top_row); r <= std::min(y + 2, leg.bottom_row()); ++r) {
+  for (int r = from; r <= to; ++r)
     sum += middle(leg, r);
-    ++n;
-  }
-  return n > 0 ? sum / n : middle(leg, std::clamp(y, leg.top_row, leg.bottom_row()));
+  return sum / (to - from + 1);
 }
 
 // The ankle's row: the lowest of the band's narrowest rows: a shank narrows down to just
@@ -74,24 +81,19 @@ std::optional<int> narrowestRow(const LegOutline& leg, int from, int to) {
   return row;
 }
 
-// The leg's axis: the least-squares line x = a + b y through its middles on rows from…to.
-std::optional<std::pair<double, double>> axisOf(const LegOutline& leg, int from, int to) {
+// The leg's axis through its middles on rows from…to (a least-squares line): the column it
+// reaches at `row`; nullopt with fewer than five rows.
+std::optional<double> axisAt(const LegOutline& leg, int from, int to, int row) {
   from = std::max(from, leg.top_row);
   to = std::min(to, leg.bottom_row());
   if (to - from < 4)
     return std::nullopt;
-  double sy = 0, sx = 0, syy = 0, sxy = 0;
-  const int n = to - from + 1;
-  for (int y = from; y <= to; ++y) {
-    const double x = middle(leg, y);
-    sy += y;
-    sx += x;
-    syy += static_cast<double>(y) * y;
-    sxy += x * y;
-  }
-  const double den = n * syy - sy * sy;
-  const double b = (n * sxy - sx * sy) / den;
-  return std::pair{(sx - b * sy) / n, b};
+  std::vector<cv::Point2f> middles;
+  for (int y = from; y <= to; ++y)
+    middles.emplace_back(static_cast<float>(middle(leg, y)), static_cast<float>(y));
+  cv::Vec4f f;  // direction (vx, vy), a point (x0, y0)
+  cv::fitLine(middles, f, cv::DIST_L2, 0, 0.01, 0.01);
+  return f[2] + f[0] / f[1] * (row - f[3]);
 }
 
 }  // namespace
@@ -113,18 +115,6 @@ void LegOptions::check() const {
   fraction(min_crotch_height, 0.2, 0.5, "min_crotch_height");
   fraction(sole_band, 0.0, 0.05, "sole_band");
 }
-
-namespace {
-std::vector<cv::Point> LegOutline::polygon() const {
-  std::vector<cv::Point> p;
-  p.reserve(2 * begin.size());
-  for (size_t i = 0; i < begin.size(); ++i)
-    p.emplace_back(begin[i], top_row + static_cast<int>(i));
-  for (size_t i = end.size(); i-- > 0;)
-    p.emplace_back(end[i] - 1, top_row + static_cast<int>(i));
-  return p;
-}
-}  // namespace
 
 void locateLegJoints(const Silhouette& s, const LegOptions& o, ViewAnalysis& a) {
   const cv::Mat& mask = s.mask;
@@ -231,14 +221,14 @@ void locateLegJoints(const Silhouette& s, const LegOptions& o, ViewAnalysis& a) 
     if (!ankle)
       return fail("no " + std::string(p == "l_" ? "left" : "right") + " ankle above the foot");
     const int knee = rowAt(hip_row + o.knee_ratio * (*ankle - hip_row));
-    const auto axis =
-        axisOf(*leg, start + rowAt(o.axis_margin * h), knee - rowAt(o.axis_margin * h));
-    if (!axis || knee <= start) {
+    const auto hip_x =
+        axisAt(*leg, start + rowAt(o.axis_margin * h), knee - rowAt(o.axis_margin * h), hip_row);
+    if (!hip_x || knee <= start) {
       return fail("the " + std::string(p == "l_" ? "left" : "right") +
                   " thigh is too short for its axis (the crotch at row " + std::to_string(start) +
                   ", the knee at row " + std::to_string(knee) + ")");
     }
-    a.joints[p + "hip"] = {axis->first + axis->second * hip_row, static_cast<double>(hip_row)};
+    a.joints[p + "hip"] = {*hip_x, static_cast<double>(hip_row)};
     a.joints[p + "knee"] = {middleNear(*leg, knee), static_cast<double>(knee)};
     a.joints[p + "ankle"] = {middleNear(*leg, *ankle), static_cast<double>(*ankle)};
   }

@@ -220,11 +220,12 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     const auto s = in.side.joints.find(name);
     if (f == in.front.joints.end() || s == in.side.joints.end())
       continue;
-    const Vec3 centre = side.ray(s->second).origin;
-    const Vec3 normal =
-        (side.ray(s->second).direction.cross(side.ray(s->second + Vec2(0, 100)).direction))
-            .normalized();
-    const auto p = onPlane(front, f->second, geom::Plane::fromPointNormal(centre, normal));
+    // The plane through the side camera's centre and the column: two of its rays span it.
+    const Camera::Ray at = side.ray(s->second);
+    const Camera::Ray below = side.ray(s->second + Vec2(0, 100));
+    const auto p = onPlane(
+        front, f->second,
+        geom::Plane::fromPointNormal(at.origin, at.direction.cross(below.direction).normalized()));
     if (!p)
       throw ReconError(std::string("integration: the front view's ray of ") + name +
                        " misses the side view's plane through it");

@@ -205,20 +205,20 @@ Skeleton build(const BodyShape& b, Pose pose) {
                              b.trousers});
   }
   // Legs, feet apart, or straight down and pressed together (no gap anywhere between them):
-  // a thigh that tapers from the hip to the
-  // knee, a calf below the knee, a slim ankle and a foot reaching forward of it, in the
-  // trousers' colour (shoes alike). The joints: the hip joint inside the pelvis, the knee and
-  // the ankle on the straight line from it to the foot.
+  // a thigh that tapers from the hip to the knee, a calf below the knee, a slim ankle and a
+  // foot reaching forward of it, in the trousers' colour (shoes alike). The joints: the hip
+  // joint inside the pelvis, the knee and the ankle on the straight line from it to the foot.
   const double leg_scale = b.leg_scale;
   const double knee_radius = 0.048 * k * leg_scale;
   const double calf_radius = 0.056 * k * leg_scale;
   const double ankle_radius = 0.032 * k * leg_scale;
+  const double hip_apart = 0.09 * k;  // the hip joints' half-distance with the feet apart
   const double foot_x = b.feet_apart ? 0.13 * k : 0.9 * ankle_radius;
+  const double hip_x = b.feet_apart ? hip_apart : 0.9 * ankle_radius;
   // The thighs no wider than the pelvis where they can (a thigh's outer edge is the hips'
   // outline), and never slimmer than the calves.
-  const double hip_x = b.feet_apart ? 0.09 * k : 0.9 * ankle_radius;
   const double thigh_radius =
-      std::min(0.085 * k * leg_scale, std::max(0.95 * (hips - 0.09 * k), 1.1 * calf_radius));
+      std::min(0.085 * k * leg_scale, std::max(0.95 * (hips - hip_apart), 1.1 * calf_radius));
   const double knee_z = b.knee_height > 0 ? b.knee_height : 0.285 * b.stature;
   const double ankle_z = b.ankle_height > 0 ? b.ankle_height : 0.039 * b.stature;
   const double foot_length = 0.152 * b.stature;

@@ -124,7 +124,7 @@ struct ElbowOffsets {
 ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera);
 
 // The 3D joints of a pose (shoulders, elbows, wrists, fingertips, head_top, skullbase; hips,
-// knees, ankles, and the feet's heel and toe points on the floor).
+// knees, ankles, and the feet's rear and front ends, heel and toe).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
 
 // The two background plates and the four views of one person, by view name ("front",

@@ -73,7 +73,7 @@ TEST_P(PhotorealLegs, JointsLieNearTheRigsJointsInBothViews) {
   std::printf("%s worst front %.1f px, side depth %.1f px\n", GetParam().name, worst_front,
               worst_side);
   // What they reach today (1 px is about 3.3 mm here): the hips from the proportions 4–8 px
-  // off, the knees and ankles up to 9–10 px (the sample's ankle is placed at its shoe's
+  // off, the knees and ankles up to 9 px (the sample's ankle is placed at its shoe's
   // collar, 8 px below the joint). The whole body's targets (knees and ankles within 20 mm,
   // about 6 px) are not met yet.
   EXPECT_LE(worst_front, 11.0);
