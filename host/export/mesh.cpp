@@ -43,7 +43,8 @@ std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& fram
         mesh.triangles.emplace_back(a, c, d);
       }
     }
-    // Caps: the head top above the skull's first ring, the fingertip beyond the hand's last.
+    // Caps: the head top above the skull's first ring, the fingertip beyond the hand's last,
+    // the sole below the foot's last.
     auto cap = [&](int ring, const Vec3& apex_world, double v) {
       const int apex = static_cast<int>(mesh.vertices.size());
       mesh.vertices.push_back(frame.toHumanoid(apex_world));
@@ -55,6 +56,12 @@ std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& fram
       cap(0, body.joints.at("head_top"), 1.0);
     } else if (part.segment.ends_with("_hand")) {
       cap(rings - 1, body.joints.at(part.segment.substr(0, 2) + "fingertip"), 0.0);
+    } else if (part.segment.ends_with("_hindfoot")) {
+      // The sole: the last ring closed at its centre, on the floor.
+      Vec3 sole = Vec3::Zero();
+      for (const Vec3& q : part.slices.back().ring)
+        sole += q;
+      cap(rings - 1, sole / n, 0.0);
     }
     // Orient every triangle outwards: away from the centre of its ring pair.
     Vec3 centre = Vec3::Zero();

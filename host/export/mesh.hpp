@@ -38,7 +38,8 @@ struct HumanoidFrame {
 };
 HumanoidFrame humanoidFrame(const recon::Body& body);
 
-// One mesh per part; the skull is closed at the head top and each hand at the fingertip.
+// One mesh per part; the skull is closed at the head top, each hand at the fingertip and
+// each foot at the sole.
 // Vertices are in the humanoid frame. Throws recon::ReconError when a point is not finite.
 std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& frame);
 

@@ -63,8 +63,8 @@ std::vector<SegmentTexture> textureMeshes(const std::vector<Mesh>& meshes,
                              : in.front.camera->depth(root) / in.front.camera->k(0, 0);
   std::vector<SegmentTexture> out;
   for (const Mesh& m : meshes) {
-    const bool arm =
-        m.segment.size() > 2 && (m.segment.starts_with("l_") || m.segment.starts_with("r_"));
+    const bool arm = m.segment.ends_with("_upperarm") || m.segment.ends_with("_forearm") ||
+                     m.segment.ends_with("_hand");
     const Eigen::Affine3d moved =
         arm ? in.arms_side_pose.at(m.segment.substr(0, 1)) : Eigen::Affine3d::Identity();
     const int w = m.ring_size + 1;

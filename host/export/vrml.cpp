@@ -184,7 +184,9 @@ Vec3 segmentOrigin(const recon::Body& body, const HumanoidFrame& frame,
   static const std::map<std::string, std::string> kOrigin = {
       {"skull", "head_top"},     {"l5", "skullbase"},      {"pelvis", "skullbase"},
       {"l_hand", "l_fingertip"}, {"l_forearm", "l_wrist"}, {"l_upperarm", "l_elbow"},
-      {"r_hand", "r_fingertip"}, {"r_forearm", "r_wrist"}, {"r_upperarm", "r_elbow"}};
+      {"r_hand", "r_fingertip"}, {"r_forearm", "r_wrist"}, {"r_upperarm", "r_elbow"},
+      {"l_thigh", "l_knee"},     {"l_calf", "l_ankle"},    {"l_hindfoot", "l_ankle"},
+      {"r_thigh", "r_knee"},     {"r_calf", "r_ankle"},    {"r_hindfoot", "r_ankle"}};
   const auto it = kOrigin.find(segment);
   if (it == kOrigin.end())
     return Vec3::Zero();
@@ -195,7 +197,13 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
                       const HumanoidFrame& frame, const VrmlInfo& info) {
   const std::map<std::string, JointNode> joints = {
       {"HumanoidRoot", {"HumanoidRoot", "HumanoidRoot", {}, {"sacroiliac", "vl5"}}},
-      {"sacroiliac", {"sacroiliac", "HumanoidRoot", {"pelvis"}, {}}},
+      {"sacroiliac", {"sacroiliac", "HumanoidRoot", {"pelvis"}, {"l_hip", "r_hip"}}},
+      {"l_hip", {"l_hip", "l_hip", {"l_thigh"}, {"l_knee"}}},
+      {"l_knee", {"l_knee", "l_knee", {"l_calf"}, {"l_ankle"}}},
+      {"l_ankle", {"l_ankle", "l_ankle", {"l_hindfoot"}, {}}},
+      {"r_hip", {"r_hip", "r_hip", {"r_thigh"}, {"r_knee"}}},
+      {"r_knee", {"r_knee", "r_knee", {"r_calf"}, {"r_ankle"}}},
+      {"r_ankle", {"r_ankle", "r_ankle", {"r_hindfoot"}, {}}},
       {"vl5", {"vl5", "vl5", {"l5"}, {"skullbase", "l_shoulder", "r_shoulder"}}},
       {"skullbase", {"skullbase", "skullbase", {"skull"}, {}}},
       {"l_shoulder", {"l_shoulder", "l_shoulder", {"l_upperarm"}, {"l_elbow"}}},
@@ -316,8 +324,11 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
                "  ]\n"
                "}\n");
     }
-    for (const std::string& child : j.children)
-      writeJoint(child, depth + 2);
+    for (const std::string& child : j.children) {
+      // A scan without the legs' joints (from before the whole body) has no legs.
+      if (body.joints.contains(joints.at(child).centre_of))
+        writeJoint(child, depth + 2);
+    }
     put(out, in, "  ]\n");
     put(out, in, "}\n");
   };

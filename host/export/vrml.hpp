@@ -1,7 +1,9 @@
 // VRML97 output of a reconstructed body: an H-Anim 1.1 humanoid (Humanoid, Joint and
-// Segment PROTOs as the H-Anim 1.1 specification declares them), LOA-1 joint names for
-// the parts the booth models (HumanoidRoot, sacroiliac, vl5, skullbase, l_/r_shoulder,
-// l_/r_elbow, l_/r_wrist). Joint centres are in the humanoid frame; each Segment holds one
+// Segment PROTOs as the H-Anim 1.1 specification declares them), the LOA-1 joints and
+// segments: HumanoidRoot (no segment), sacroiliac (pelvis), l_/r_hip (thigh), l_/r_knee
+// (calf), l_/r_ankle (hindfoot), vl5 (l5), skullbase (skull), l_/r_shoulder (upperarm),
+// l_/r_elbow (forearm), l_/r_wrist (hand); a scan without the legs' joints has no legs.
+// Joint centres are in the humanoid frame; each Segment holds one
 // IndexedFaceSet (normals, texture coordinates) in its own local frame of §6.4, placed by
 // a Transform at the origin of thesis Table 6.1. Rotating a Joint bends the model there.
 #pragma once

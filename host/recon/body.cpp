@@ -9,6 +9,9 @@ namespace {
 
 using camera::Camera;
 
+constexpr const char* kLegJoints[] = {"crotch", "l_hip",   "r_hip",  "l_knee",
+                                      "r_knee", "l_ankle", "r_ankle"};
+
 Vec2 joint(const ViewInput& view, const char* view_name, const std::string& name) {
   const auto it = view.joints.find(name);
   if (it == view.joints.end()) {
@@ -230,6 +233,59 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       throw ReconError(std::string("integration: the front view's ray of ") + name +
                        " misses the side view's plane through it");
     body.joints[name] = *p;
+  }
+
+  // Legs and feet (the whole body): each leg sliced from the crotch to the sole, split at the
+  // knee and the ankle; the boundary slice belongs to both segments, as at the elbow.
+  const bool has_legs = std::all_of(std::begin(kLegJoints), std::end(kLegJoints),
+                                    [&](const char* name) { return body.joints.contains(name); });
+  if (has_legs) {
+    const Vec3 crotch = body.joints.at("crotch");
+    // About one front-view pixel per slice at the legs, as the torso's rows.
+    const double step_m = options.row_step_px * front.depth(crotch) / front.k(0, 0);
+    for (const std::string side_name : {"l", "r"}) {
+      const std::string p = side_name + "_";
+      const std::string o = side_name == "l" ? "r_" : "l_";
+      LegSlicing leg;
+      leg.front = &front;
+      leg.side = &side;
+      leg.front_mask = &in.front.mask;
+      leg.side_mask = &in.side.mask;
+      leg.axis = {body.joints.at(p + "hip"), body.joints.at(p + "knee"),
+                  body.joints.at(p + "ankle")};
+      leg.other_axis = {body.joints.at(o + "hip"), body.joints.at(o + "knee"),
+                        body.joints.at(o + "ankle")};
+      leg.top_z = crotch.z();
+      leg.bottom_z = 0.5 * step_m;
+      leg.step_m = step_m;
+      std::vector<Slice> slices;
+      const std::string name = (side_name == "l" ? "left" : "right") + std::string(" leg");
+      try {
+        slices = sliceLeg(leg, options.section, options.section.limb_exponent, name);
+        smoothSlices(slices, options.smooth_radius, options.section, options.section.limb_exponent);
+      } catch (const SliceError& e) {
+        throw ReconError(e.what());
+      }
+      const double knee_z = body.joints.at(p + "knee").z();
+      const double ankle_z = body.joints.at(p + "ankle").z();
+      auto between = [&](double hi, double lo) {
+        std::vector<Slice> out;
+        for (const Slice& s : slices) {
+          const double z = s.image_coord / 1000;
+          if (z <= hi + 0.5 * step_m && z >= lo - 0.5 * step_m)
+            out.push_back(s);
+        }
+        if (out.size() < 2) {
+          throw ReconError(name + ": fewer than two slices between heights " + std::to_string(lo) +
+                           " and " + std::to_string(hi) + " m");
+        }
+        return out;
+      };
+      body.parts.push_back({p + "thigh", p + "hip", between(1e9, knee_z)});
+      body.parts.push_back({p + "calf", p + "knee", between(knee_z, ankle_z)});
+      body.parts.push_back({p + "hindfoot", p + "ankle", between(ankle_z, -1e9)});
+      body.legs[side_name] = std::move(slices);
+    }
   }
 
   // Arms and hands (§6.3).

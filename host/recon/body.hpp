@@ -49,14 +49,16 @@ struct ReconOptions {
 
 // A surface patch: consecutive slices of one H-Anim segment.
 struct Part {
-  std::string segment;  // H-Anim segment name: skull, l5, pelvis, l_upperarm, l_forearm, …
-  std::string joint;    // the joint the segment hangs from: skullbase, vl5, l_shoulder, …
+  // H-Anim segment name: skull, l5, pelvis, l_upperarm, l_forearm, l_hand, l_thigh, l_calf,
+  // l_hindfoot, …
+  std::string segment;
+  std::string joint;  // the joint the segment hangs from: skullbase, vl5, l_shoulder, l_hip, …
   std::vector<Slice> slices;
 };
 
 struct Body {
   // World metres: head_top, skullbase, vl5, HumanoidRoot, l_/r_shoulder, _elbow, _wrist,
-  // _fingertip.
+  // _fingertip, and where the scan has the legs crotch, l_/r_hip, _knee, _ankle.
   std::map<std::string, Vec3> joints;
   geom::Plane mid_plane;  // §6.3.2, normal towards the front camera
   // Columns: u (towards the subject's left), v (up), w (forwards): the local frame of §6.4,
@@ -64,6 +66,9 @@ struct Body {
   Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
   std::vector<Part> parts;
   std::vector<Slice> torso;  // every torso slice, neck to crotch, for the girths
+  // Every slice of each leg ("l", "r"), crotch to sole, for the girths; empty when the scan
+  // has no leg joints (a manifest from before the whole body).
+  std::map<std::string, std::vector<Slice>> legs;
   // Height (world z, metres) of the torso at the lower armpit: above it the torso slices are
   // clipped at the armpits' columns (the silhouettes cannot part the arms from the chest).
   double armpit_height_m = 0;

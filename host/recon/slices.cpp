@@ -366,4 +366,151 @@ std::vector<Slice> sliceVertically(const VerticalSlicing& in, const SectionOptio
   return accept(std::move(good), failures, failed_at, in.max_gap_px, in.step_px, part, total);
 }
 
+namespace {
+
+// The point of a polyline (ordered top to bottom) at height z; beyond its ends, the end's
+// horizontal position at that height.
+Vec3 axisAt(const std::vector<Vec3>& axis, double z) {
+  if (z >= axis.front().z())
+    return {axis.front().x(), axis.front().y(), z};
+  for (size_t i = 1; i < axis.size(); ++i) {
+    const Vec3& a = axis[i - 1];
+    const Vec3& b = axis[i];
+    if (z >= b.z()) {
+      const double t = a.z() == b.z() ? 0.0 : (a.z() - z) / (a.z() - b.z());
+      return a + t * (b - a);
+    }
+  }
+  return {axis.back().x(), axis.back().y(), z};
+}
+
+// The horizontal unit vector from a camera towards a point.
+Vec3 horizontalFrom(const Camera& cam, const Vec3& p) {
+  Vec3 d = p - cam.centre();
+  d.z() = 0;
+  return d.normalized();
+}
+
+}  // namespace
+
+std::vector<Slice> sliceLeg(const LegSlicing& in, const SectionOptions& section, double exponent,
+                            const std::string& part) {
+  if (in.axis.empty() || in.other_axis.empty() || !(in.top_z > in.bottom_z) || !(in.step_m > 0)) {
+    throw SliceError(part + ": no leg axis or an empty height range");
+  }
+  const Camera& front = *in.front;
+  const Camera& side = *in.side;
+  std::vector<Slice> good;
+  std::vector<std::string> failures;
+  std::vector<double> failed_at;
+  size_t total = 0;
+  const int count = static_cast<int>(std::floor((in.top_z - in.bottom_z) / in.step_m + 1e-9));
+  for (int i = 0; i <= count; ++i) {
+    const double z = in.top_z - i * in.step_m;
+    ++total;
+    const double mm = 1000 * z;
+    auto fail = [&](const std::string& reason) {
+      failures.push_back(where(part, "height (mm)", mm) + ": " + reason);
+      failed_at.push_back(mm);
+    };
+    const Vec3 c = axisAt(in.axis, z);
+    const Vec3 along_front = horizontalFrom(front, c);  // the front camera's depth direction
+    const Vec3 along_side = horizontalFrom(side, c);    // the side camera's
+    // The front view: this leg's run in the row of its axis point, cut where the legs part.
+    const Vec2 fc = front.project(c);
+    const int front_row = static_cast<int>(std::lround(fc.y()));
+    auto edges = runEdges(*in.front_mask, front_row, fc.x(), false);
+    if (!edges) {
+      fail("the front silhouette has no leg at the leg's axis");
+      continue;
+    }
+    const double parting = front.project(0.5 * (c + axisAt(in.other_axis, z))).x();
+    if (parting < fc.x())
+      edges->first = std::max(edges->first, parting);
+    else
+      edges->second = std::min(edges->second, parting);
+    // The side view. Its rows show the two legs at different heights (the farther leg's
+    // point of a row is lower: at the knee about 7 cm in this booth), so a row's run may be
+    // the other leg's calf behind this leg's knee. Both legs standing alike, each leg's cut
+    // lies inside the outline's run in the row of its own axis point and inside the run in
+    // the row where the other leg's axis point at the same height appears (each run taken on
+    // the plane of the leg it shows there, as depths from that leg's axis): the tighter of
+    // the two bounds each side.
+    std::optional<double> front_t, back_t;  // along the front camera's depth, from the axis
+    for (const Vec3& at : {c, axisAt(in.other_axis, z)}) {
+      const Vec2 sc = side.project(at);
+      const auto run =
+          runEdges(*in.side_mask, static_cast<int>(std::lround(sc.y())), sc.x(), false);
+      if (!run || run->second - run->first < 1)
+        continue;
+      const geom::Plane plane = geom::Plane::fromPointNormal(at, horizontalFrom(side, at));
+      std::optional<double> t[2];
+      for (int e = 0; e < 2; ++e) {
+        const Camera::Ray r = side.ray({e == 0 ? run->first : run->second, sc.y()});
+        if (const auto h = geom::intersectLinePlane(plane, r.origin, r.at(1.0)); h && h->u > 0)
+          t[e] = (h->point - at).dot(along_front);
+      }
+      if (!t[0] || !t[1])
+        continue;
+      const double lo = std::min(*t[0], *t[1]), hi = std::max(*t[0], *t[1]);
+      front_t = front_t ? std::max(*front_t, lo) : lo;
+      back_t = back_t ? std::min(*back_t, hi) : hi;
+    }
+    if (!front_t || !back_t || *back_t - *front_t < 1e-3) {
+      fail("the side silhouette has no leg at the leg's axis");
+      continue;
+    }
+    if (edges->second - edges->first < 1) {
+      fail("the front view's run is narrower than 1 px");
+      continue;
+    }
+    // Each front edge's ray met with the vertical plane through the axis point that faces the
+    // front camera: the tangent line's point there.
+    auto hit = [&](const Vec2& pixel) -> std::optional<Vec3> {
+      const Camera::Ray r = front.ray(pixel);
+      const auto h = geom::intersectLinePlane(geom::Plane::fromPointNormal(c, along_front),
+                                              r.origin, r.at(1.0));
+      if (!h || h->u <= 0)
+        return std::nullopt;
+      return h->point;
+    };
+    const auto image_left = hit({edges->first, fc.y()});
+    const auto image_right = hit({edges->second, fc.y()});
+    if (!image_left || !image_right) {
+      fail("a viewing ray is parallel to the leg's plane");
+      continue;
+    }
+    // The four tangent lines in the plane z: the front view's along its depth direction, the
+    // side view's along the side camera's. Corners where they cross.
+    auto cross = [&](const Vec3& p, const Vec3& q) -> std::optional<Vec3> {
+      // p + s·along_front = q + t·along_side in x, y.
+      const double det = along_front.x() * -along_side.y() - along_front.y() * -along_side.x();
+      if (std::abs(det) < 1e-6)
+        return std::nullopt;
+      const Vec3 d = q - p;
+      const double s = (d.x() * -along_side.y() - d.y() * -along_side.x()) / det;
+      const Vec3 corner = p + s * along_front;
+      return Vec3(corner.x(), corner.y(), z);
+    };
+    // The subject faces the front camera: the image's left edge is the subject's right.
+    const Vec3 leg_front = c + *front_t * along_front;
+    const Vec3 leg_back = c + *back_t * along_front;
+    const auto right_front = cross(*image_left, leg_front);
+    const auto left_front = cross(*image_right, leg_front);
+    const auto left_back = cross(*image_right, leg_back);
+    const auto right_back = cross(*image_left, leg_back);
+    if (!right_front || !left_front || !left_back || !right_back) {
+      fail("the two cameras' directions are parallel at the leg");
+      continue;
+    }
+    Slice slice;
+    slice.image_coord = mm;
+    slice.corners = {*right_front, *left_front, *left_back, *right_back};
+    slice.ring = crossSection(slice.corners, section.model, exponent, section.points_per_ring);
+    good.push_back(std::move(slice));
+  }
+  return accept(std::move(good), failures, failed_at, 1000 * in.max_gap_m, 1000 * in.step_m, part,
+                total);
+}
+
 }  // namespace bodybooth::recon

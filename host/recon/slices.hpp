@@ -11,6 +11,8 @@
 //  - Arms and hands: vertical slices (front-view columns) of the T-pose, the arms-side view
 //    aligned at the fingertip (6.3.1–6.3.2), depth offsets from the arms-side silhouette
 //    projected on the mid-plane, control points on the offset planes (§6.3.3).
+//  - Legs and feet: horizontal slices in world planes (the whole body; not in the thesis),
+//    bounded in the planes through the leg's axis, as the arms are bounded on the mid-plane.
 #pragma once
 
 #include <Eigen/Core>
@@ -37,7 +39,9 @@ class SliceError : public std::runtime_error {
 };
 
 struct Slice {
-  double image_coord = 0;  // front-view row (horizontal slices) or column (vertical)
+  // Front-view row (torso and head), front-view column (arms), or height above the floor in
+  // millimetres (legs).
+  double image_coord = 0;
   // Control points in order around the slice. Horizontal: right-front, left-front,
   // left-back, right-back (subject's sides). Vertical: top-front, top-back, bottom-back,
   // bottom-front.
@@ -89,6 +93,38 @@ struct VerticalSlicing {
 
 std::vector<Slice> sliceVertically(const VerticalSlicing& in, const SectionOptions& section,
                                    double exponent, const std::string& part);
+
+// A leg cut by the world's horizontal planes z = const (the floor is z = 0), from `top_z` down
+// to `bottom_z` every `step_m`. A leg hangs nearly upright and is thin beside its distance to
+// the cameras (their rays across it are parallel to within 2°), so each cut is bounded by
+// four straight tangent lines: the front view's rays through the leg's edges in that camera's
+// row of the leg's axis point, met with the vertical plane through the axis that faces the
+// front camera, and the side view's rays through the lower body's front and back edges, met
+// with the plane through the axis that faces the side camera. The side camera sees the two
+// legs one behind the other, so each leg takes the depth of their joint outline at its
+// height: a person standing on both feet, side by side across that camera's view, has the
+// same front and back at both legs to within the outline's resolution, and a foot set
+// forwards widens both legs' cuts by what it adds to the outline. In the front view the legs
+// are parted halfway between the two legs' axes, so touching legs each keep their own side.
+struct LegSlicing {
+  const camera::Camera* front = nullptr;
+  const camera::Camera* side = nullptr;
+  const cv::Mat* front_mask = nullptr;  // T-pose, CV_8U, 255 = subject
+  const cv::Mat* side_mask = nullptr;
+  // This leg's axis and the other leg's, top to bottom in world metres (hip, knee, ankle): the
+  // axis point of a height is interpolated between them, and above the first or below the last
+  // point it keeps that end's horizontal position.
+  std::vector<Vec3> axis;
+  std::vector<Vec3> other_axis;
+  double top_z = 0;  // metres above the floor, top_z > bottom_z ≥ 0
+  double bottom_z = 0;
+  double step_m = 0.004;
+  double max_gap_m = 0.03;  // failed slices may leave gaps up to this, no more
+};
+
+// Slices ordered from the top down; throws SliceError as sliceHorizontally does.
+std::vector<Slice> sliceLeg(const LegSlicing& in, const SectionOptions& section, double exponent,
+                            const std::string& part);
 
 // Averages each slice's control points with its neighbours' (up to `radius` slices either
 // side, triangular weights; a gap in the image coordinates ends the neighbourhood), then

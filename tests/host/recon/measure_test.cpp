@@ -51,7 +51,7 @@ TEST(MeasureTest, ChestBelowTheArmpitsWhenTheyAreLower) {
   // A person whose armpits lie at 0.70 × stature: the chest comes 25 mm below them.
   const Measurements m = measure(cylinderBody(1.26));
   expectCutAt(m, "chest", 1.26 - 0.025);
-  const std::string& method = m.girths.at("chest").method;
+  const std::string& method = m.girth_definitions.at("chest").method;
   EXPECT_NE(method.find("below the lower armpit"), std::string::npos) << method;
 }
 

@@ -1,7 +1,8 @@
 // Slice reconstruction on analytic bodies seen by the booth's two cameras: silhouettes are
 // ray-cast exactly, so every error is the method's. Torso slices are checked against the
 // true cross-sections of an ellipsoid and an elliptic cylinder, the epipolar
-// correspondences against the fundamental matrix, arm slices against a tapered arm.
+// correspondences against the fundamental matrix, arm slices against a tapered arm, leg
+// slices against two legs of stacked elliptic cylinders.
 #include "host/recon/slices.hpp"
 
 #include <gtest/gtest.h>
@@ -231,6 +232,79 @@ TEST(VerticalSlicesTest, TaperedArmOnTheMidPlane) {
     const double depth = (s.corners[1] - s.corners[0]).y();
     EXPECT_NEAR(height, 2 * 0.045 * k, 0.004) << "x = " << x;
     EXPECT_NEAR(depth, 2 * 0.055 * k, 0.004) << "x = " << x;
+  }
+}
+
+// Two legs, each a thigh and a calf of elliptic cylinders meeting at the knee (z = 0.45),
+// the right leg nearer the side camera. The side camera sees the legs one behind the other
+// and, through perspective, at different heights: its rows just below the knees show the
+// nearer leg's calf beside the farther leg's thigh. Each leg's cut must
+// still read its own section, in metres at its own distance.
+TEST(LegSlicesTest, TwoLegsOfStackedCylindersReadTheirOwnSections) {
+  struct Leg {
+    Solid thigh, calf;
+  };
+  auto leg = [](double x) {
+    return Leg{{{x, 0.01, 0.64}, {0.072, 0.080, 0.19}, true},
+               {{x, 0.01, 0.25}, {0.050, 0.058, 0.20}, true}};
+  };
+  const Leg left = leg(0.11), right = leg(-0.11);
+  const std::vector<Solid> solids = {left.thigh, left.calf, right.thigh, right.calf};
+  const cv::Mat front = render(kFront, solids);
+  const cv::Mat side = render(kSide, solids);
+  auto axis = [](const Leg& l) {
+    return std::vector<Vec3>{l.thigh.centre + Vec3(0, 0, 0.16),
+                             {l.thigh.centre.x(), 0.01, 0.45},
+                             l.calf.centre - Vec3(0, 0, 0.15)};
+  };
+  for (const bool is_left : {true, false}) {
+    const Leg& l = is_left ? left : right;
+    LegSlicing in;
+    in.front = &kFront;
+    in.side = &kSide;
+    in.front_mask = &front;
+    in.side_mask = &side;
+    in.axis = axis(l);
+    in.other_axis = axis(is_left ? right : left);
+    in.top_z = 0.80;
+    in.bottom_z = 0.08;
+    in.step_m = 0.004;
+    const auto slices = sliceLeg(in, ellipse(), 2.0, is_left ? "left leg" : "right leg");
+    ASSERT_GT(slices.size(), 150u);
+    for (const Slice& s : slices) {
+      for (const Vec3& c : s.corners)
+        EXPECT_NEAR(c.z(), s.image_coord / 1000, 1e-12);  // horizontal cuts
+    }
+    // The thigh, the calf just below the knee (where the other leg's thigh shares the side
+    // view's row), and the calf's middle.
+    for (const auto& [h, a, b] : {std::tuple{0.70, 0.072, 0.080}, std::tuple{0.43, 0.050, 0.058},
+                                  std::tuple{0.25, 0.050, 0.058}}) {
+      const auto g = girthAt(slices, h);
+      ASSERT_TRUE(g) << h;
+      EXPECT_NEAR(*g / testing::ellipsePerimeter(a, b), 1.0, 0.015)
+          << (is_left ? "left" : "right") << " leg at z = " << h;
+    }
+  }
+}
+
+TEST(LegSlicesTest, NoLegInTheFrontViewIsAClearError) {
+  const cv::Mat empty(kFront.height, kFront.width, CV_8UC1, cv::Scalar(0));
+  LegSlicing in;
+  in.front = &kFront;
+  in.side = &kSide;
+  in.front_mask = &empty;
+  in.side_mask = &empty;
+  in.axis = {{0.1, 0, 0.8}, {0.1, 0, 0.1}};
+  in.other_axis = {{-0.1, 0, 0.8}, {-0.1, 0, 0.1}};
+  in.top_z = 0.8;
+  in.bottom_z = 0.1;
+  try {
+    sliceLeg(in, ellipse(), 2.0, "left leg");
+    FAIL() << "an empty view must not give a leg";
+  } catch (const SliceError& e) {
+    EXPECT_NE(std::string(e.what()).find("left leg: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("front silhouette has no leg"), std::string::npos)
+        << e.what();
   }
 }
 
