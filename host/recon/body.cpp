@@ -9,6 +9,10 @@ namespace {
 
 using camera::Camera;
 
+// Drillis & Contini (1966): knee and ankle joint heights as fractions of the stature.
+constexpr double kKneeHeight = 0.285;
+constexpr double kAnkleHeight = 0.039;
+
 constexpr const char* kLegJoints[] = {"crotch", "l_hip",   "r_hip",  "l_knee",
                                       "r_knee", "l_ankle", "r_ankle"};
 
@@ -243,6 +247,9 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     const Vec3 crotch = body.joints.at("crotch");
     // About one front-view pixel per slice at the legs, as the torso's rows.
     const double step_m = options.row_step_px * front.depth(crotch) / front.k(0, 0);
+    // The legs' axes as the views place them; the knees and ankles then move to their heights.
+    const std::map<std::string, Vec3> seen = body.joints;
+    const double stature = body.joints.at("head_top").z();
     for (const std::string side_name : {"l", "r"}) {
       const std::string p = side_name + "_";
       const std::string o = side_name == "l" ? "r_" : "l_";
@@ -251,10 +258,8 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       leg.side = &side;
       leg.front_mask = &in.front.mask;
       leg.side_mask = &in.side.mask;
-      leg.axis = {body.joints.at(p + "hip"), body.joints.at(p + "knee"),
-                  body.joints.at(p + "ankle")};
-      leg.other_axis = {body.joints.at(o + "hip"), body.joints.at(o + "knee"),
-                        body.joints.at(o + "ankle")};
+      leg.axis = {seen.at(p + "hip"), seen.at(p + "knee"), seen.at(p + "ankle")};
+      leg.other_axis = {seen.at(o + "hip"), seen.at(o + "knee"), seen.at(o + "ankle")};
       leg.top_z = crotch.z();
       leg.bottom_z = 0.5 * step_m;
       leg.step_m = step_m;
@@ -266,8 +271,20 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       } catch (const SliceError& e) {
         throw ReconError(e.what());
       }
-      const double knee_z = body.joints.at(p + "knee").z();
-      const double ankle_z = body.joints.at(p + "ankle").z();
+      // The knee and the ankle at Drillis & Contini's heights, 0.285 and 0.039 of the stature,
+      // in the middle of the leg's cut there. In the front view the knee has no mark of its own
+      // (the leg's width profile has its waist centimetres below the joint), and its height as a
+      // proportion of the silhouette reads 2-4 cm low: the feet reach towards the camera below
+      // the floor line under the body. In 3D the stature and the floor are exact.
+      const double knee_z = kKneeHeight * stature;
+      const double ankle_z = kAnkleHeight * stature;
+      for (const auto& [joint, z] : {std::pair{p + "knee", knee_z}, {p + "ankle", ankle_z}}) {
+        const Slice& at = *std::min_element(slices.begin(), slices.end(), [&](auto& a, auto& b) {
+          return std::abs(a.image_coord - 1000 * z) < std::abs(b.image_coord - 1000 * z);
+        });
+        const Vec3 centre = centreOf(at);
+        body.joints[joint] = {centre.x(), centre.y(), z};
+      }
       auto between = [&](double hi, double lo) {
         std::vector<Slice> out;
         for (const Slice& s : slices) {
