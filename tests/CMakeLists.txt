@@ -115,7 +115,7 @@ if(BODYBOOTH_BUILD_HOST)
       DEPS bodybooth_recon bodybooth_calib bodybooth_synth bodybooth_camera)
     bodybooth_test(host_pipeline_test
       SOURCES host/pipeline/sample_reconstruct_test.cpp host/pipeline/synthetic_reconstruct_test.cpp
-              host/pipeline/whole_body_test.cpp
+              host/pipeline/whole_body_test.cpp host/pipeline/population_accuracy_test.cpp
               host/pipeline/bad_scan_test.cpp
       DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
            bodybooth_synth nlohmann_json::nlohmann_json)

@@ -218,6 +218,11 @@ bool findNeckAndHead(const cv::Mat& mask, int start_x, int start_y, int lowest_r
     else if (it->width() < kNeckNarrowing * widest->width())
       break;
   }
+  if (!widest) {
+    out.failure = StepFailure{"neck", "the silhouette above the " + view + " ends at row " +
+                                          std::to_string(top) + ", below the head's rows"};
+    return false;
+  }
   const Slice* narrowest = nullptr;
   for (const Slice& s : slices) {
     if (s.y <= widest->y || s.y > lowest_row)

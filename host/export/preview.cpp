@@ -91,8 +91,8 @@ cv::Mat renderModel(const std::vector<Mesh>& meshes, const HumanoidFrame& frame,
   return image;
 }
 
-double silhouetteIoU(const cv::Mat& model, const cv::Mat& input) {
-  int last = -1;
+double silhouetteIoU(const cv::Mat& model, const cv::Mat& input, bool whole_body) {
+  int last = whole_body ? model.rows - 1 : -1;
   for (int y = model.rows - 1; y >= 0 && last < 0; --y) {
     if (cv::countNonZero(model.row(y)) > 0)
       last = y;

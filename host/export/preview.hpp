@@ -18,9 +18,9 @@ cv::Mat modelSilhouette(const std::vector<Mesh>& meshes, const HumanoidFrame& fr
 cv::Mat renderModel(const std::vector<Mesh>& meshes, const HumanoidFrame& frame,
                     const camera::Camera& cam);
 
-// IoU of model and input silhouettes over the rows the model covers (the legs, which the
-// booth does not model, lie below them).
-double silhouetteIoU(const cv::Mat& model, const cv::Mat& input);
+// IoU of model and input silhouettes: over the whole image for a whole-body model, over the
+// rows the model covers for a half body (a scan without the legs' joints: its legs lie below).
+double silhouetteIoU(const cv::Mat& model, const cv::Mat& input, bool whole_body);
 
 // The input mask in grey, the model's outline in red, the IoU written on it; BGR.
 cv::Mat overlaySilhouettes(const cv::Mat& model, const cv::Mat& input, const std::string& label);

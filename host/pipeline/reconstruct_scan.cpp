@@ -222,7 +222,7 @@ ScanReport reconstructScan(const fs::path& dir,
       report.notes.push_back("untextured: the scan carries no colour images (privacy setting)");
     } else {
       report.notes.push_back(
-          "textured: front and side views (torso, head) and front and arms-side views (arms, "
+          "textured: front and side views (torso, head, legs) and front and arms-side views (arms, "
           "hands), fused by multi-band blending");
     }
 
@@ -271,8 +271,8 @@ ScanReport reconstructScan(const fs::path& dir,
           recon::measurementsJson(report.measurements, manifest.scan_id, report.notes));
     const cv::Mat front_model = exporter::modelSilhouette(meshes, frame, front);
     const cv::Mat side_model = exporter::modelSilhouette(meshes, frame, side);
-    report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask);
-    report.iou_side = exporter::silhouetteIoU(side_model, input.side.mask);
+    report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask, !body.legs.empty());
+    report.iou_side = exporter::silhouetteIoU(side_model, input.side.mask, !body.legs.empty());
     if (options.previews) {
       // Cropped to the subject (with a margin), so that they open and write fast.
       auto crop = [](const cv::Mat& model, const cv::Mat& mask) {

@@ -164,13 +164,23 @@ Measurements measure(const Body& body) {
       "0.68] × stature",
       std::string(kIso8559) + " waist girth; " + kIso7250 + " waist circumference"};
 
-  // The neck: its narrowest horizontal cut between the shoulders' height and the skull base.
+  // The neck: its narrowest horizontal cut from the shoulders' height to 20 mm above the skull
+  // base (the skull base is the front view's narrowest row of the neck, where the torso's
+  // slices begin; a short neck's narrowest cut may lie just above it, in the head's slices).
   const double shoulder_z = 0.5 * (j.at("l_shoulder").z() + j.at("r_shoulder").z());
-  if (const auto neck = extremeCut(torso_cut, shoulder_z, j.at("skullbase").z() - 0.005, false)) {
+  const Part* skull = nullptr;
+  for (const Part& part : body.parts)
+    skull = part.segment == "skull" ? &part : skull;
+  const auto neck_cut = [&](double h) -> std::optional<double> {
+    if (const auto g = girthAt(body.torso, h))
+      return g;
+    return skull ? girthAt(skull->slices, h) : std::nullopt;
+  };
+  if (const auto neck = extremeCut(neck_cut, shoulder_z, j.at("skullbase").z() + 0.02, false)) {
     m.girths["neck"] = *neck;
     m.girth_definitions["neck"] = {
         "minimum convex perimeter of horizontal cuts of the neck every 2.5 mm from the "
-        "shoulder joints' height to 5 mm below the skull base",
+        "shoulder joints' height to 20 mm above the skull base",
         std::string(kIso8559) + " neck girth; " + kIso7250 + " neck circumference"};
   }
 

@@ -86,6 +86,23 @@ std::optional<double> hit(const Primitive& p, const Vec3& o, const Vec3& d) {
   return std::nullopt;
 }
 
+bool inside(const Primitive& p, const Vec3& q) {
+  switch (p.kind) {
+    case Primitive::Kind::Capsule: {
+      const Vec3 ab = p.b - p.a;
+      const double s = std::clamp((q - p.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      return (q - (p.a + s * ab)).norm() <= p.radii.x();
+    }
+    case Primitive::Kind::Ellipsoid:
+      return (p.axes.transpose() * (q - p.a)).cwiseQuotient(p.radii).squaredNorm() <= 1.0;
+    case Primitive::Kind::EllipticCylinder: {
+      const double x = (q.x() - p.a.x()) / p.radii.x(), y = (q.y() - p.a.y()) / p.radii.y();
+      return x * x + y * y <= 1.0 && q.z() >= p.b.x() && q.z() <= p.b.y();
+    }
+  }
+  return false;
+}
+
 Vec3 armDirection(int side, double elevation_deg) {
   return {side * std::cos(elevation_deg * kDeg), 0.0, std::sin(elevation_deg * kDeg)};
 }
@@ -524,6 +541,60 @@ double sidewaysShiftPx(const PinholeCamera& camera, double metres) {
 
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose) {
   return build(shape, pose).joints;
+}
+
+double tapeGirth(const BodyShape& shape, double z, double x_min, double x_max) {
+  const Skeleton sk = build(shape, Pose::TPose);
+  auto in = [&](double x, double y) {
+    const Vec3 q(x, y, z);
+    return std::any_of(sk.primitives.begin(), sk.primitives.end(),
+                       [&](const Primitive& p) { return inside(p, q); });
+  };
+  // Each row (y every 1 mm) walked in x every 2 mm; every crossing of the outline refined by
+  // bisection to 1e-7 m, and the bounds where the cut reaches them.
+  std::vector<cv::Point2f> points;
+  auto add = [&](double x, double y) {
+    points.emplace_back(static_cast<float>(1000 * x), static_cast<float>(1000 * y));
+  };
+  for (double y = -0.40; y <= 0.40; y += 0.001) {
+    bool was = in(x_min, y);
+    if (was)
+      add(x_min, y);
+    double x_prev = x_min;
+    for (double x = x_min + 0.002; x <= x_max + 1e-12; x += 0.002) {
+      const bool now = in(x, y);
+      if (now != was) {
+        double lo = x_prev, hi = x;  // `was` holds at lo, `now` at hi
+        while (hi - lo > 1e-7) {
+          const double mid = 0.5 * (lo + hi);
+          (in(mid, y) == was ? lo : hi) = mid;
+        }
+        add(0.5 * (lo + hi), y);
+      }
+      was = now;
+      x_prev = x;
+    }
+    if (was)
+      add(x_prev, y);
+  }
+  if (points.size() < 3)
+    return 0;
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(points, hull);
+  return cv::arcLength(hull, true) / 1000.0;
+}
+
+double crotchHeight(const BodyShape& shape) {
+  const Skeleton sk = build(shape, Pose::TPose);
+  for (double z = 0; z < shape.stature; z += 0.001) {
+    for (double y = -0.40; y <= 0.40; y += 0.001) {
+      const Vec3 q(0, y, z);
+      if (std::any_of(sk.primitives.begin(), sk.primitives.end(),
+                      [&](const Primitive& p) { return inside(p, q); }))
+        return z;
+    }
+  }
+  return shape.stature;
 }
 
 cv::Mat renderPlate(const PinholeCamera& camera, unsigned noise_seed) {

@@ -127,6 +127,15 @@ ElbowOffsets elbowOffsetsPx(const BodyShape& shape, const PinholeCamera& camera)
 // knees, ankles, and the feet's rear and front ends, heel and toe).
 std::map<std::string, Vec3> joints3d(const BodyShape& shape, Pose pose);
 
+// Ground truth of the T-pose's tape measures, from the body's own primitives (exact to well
+// under a millimetre): the convex perimeter of the horizontal cut at height z of the body's
+// part with x in [x_min, x_max] (the cut there counted to the bound where it crosses it),
+// metres; 0 when the plane misses the body there.
+double tapeGirth(const BodyShape& shape, double z, double x_min, double x_max);
+// The crotch: the lowest height at which the body meets the mid-plane x = 0 (metres, to
+// 1 mm; the floor when the legs touch all the way down).
+double crotchHeight(const BodyShape& shape);
+
 // The two background plates and the four views of one person, by view name ("front",
 // "side", "joint", "arms_side").
 struct Capture {

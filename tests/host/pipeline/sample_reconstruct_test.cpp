@@ -202,16 +202,67 @@ TEST_F(SampleReconstructTest, WritesEverythingItPromises) {
   for (const char* k : {"head", "l_upper_arm", "r_upper_arm", "l_lower_arm", "r_lower_arm",
                         "l_hand", "r_hand", "arm_span", "shoulder_breadth"})
     EXPECT_TRUE(j["lengths_mm"][k].is_number()) << k;
-  for (const char* k : {"chest", "waist"}) {
+  EXPECT_EQ(j["schema"], "bodybooth.measurements/2");
+  for (const char* k :
+       {"stature", "crotch_height", "l_upper_leg", "r_upper_leg", "l_lower_leg", "r_lower_leg"})
+    EXPECT_TRUE(j["lengths_mm"][k].is_number()) << k;
+  for (const char* k : {"chest", "waist", "hip", "neck", "l_thigh", "r_thigh", "l_knee", "r_knee",
+                        "l_calf", "r_calf", "l_ankle", "r_ankle"}) {
     EXPECT_TRUE(j["girths_mm"][k]["value"].is_number()) << k;
     EXPECT_TRUE(j["girths_mm"][k]["height_m"].is_number()) << k;
   }
-  EXPECT_EQ(j["joints_m"]["l_elbow"].size(), 3u);
+  for (const char* k : {"l_upper_arm", "r_upper_arm", "l_wrist", "r_wrist"}) {
+    EXPECT_TRUE(j["girths_mm"][k]["value"].is_number()) << k;
+    EXPECT_EQ(j["girths_mm"][k]["at_m"].size(), 3u) << k;
+  }
+  // Every figure names how it is taken.
+  for (const char* section : {"lengths_mm", "girths_mm"}) {
+    for (const auto& [name, value] : j[section].items())
+      EXPECT_TRUE(j["definitions"][section][name]["method"].is_string()) << section << " " << name;
+  }
+  EXPECT_NE(
+      j["definitions"]["lengths_mm"]["stature"]["standard"].get<std::string>().find("ISO 7250-1"),
+      std::string::npos);
+  for (const char* k : {"l_elbow", "l_hip", "r_hip", "l_knee", "r_knee", "l_ankle", "r_ankle"})
+    EXPECT_EQ(j["joints_m"][k].size(), 3u) << k;
 }
 
 TEST_F(SampleReconstructTest, AnIndependentReaderParsesTheModel) {
   ASSERT_TRUE(report_.ok) << report_.error;
   EXPECT_EQ(independentReader(root_ / "scan/model.wrl"), "");
+}
+
+// Rotating one Joint of the written humanoid by `angle` about a humanoid axis moves exactly
+// the segments below it, about the joint's centre; an independent reader parses the result.
+void expectBendsAt(const fs::path& dir, const std::string& joint, const Eigen::Vector3d& axis,
+                   const std::vector<std::string>& below) {
+  const std::string text = slurp(dir / "model.wrl");
+  const auto rest = testing::segmentPoints(testing::parseVrml(text));
+  const auto centre = testing::parseVrml(text).defs.at("hanim_" + joint)->numbers("center");
+  ASSERT_EQ(centre.size(), 3u);
+  const double angle = 1.0471976;  // 60°
+  const std::string anchor = "name \"" + joint + "\"";
+  std::string bent = text;
+  std::ostringstream rotation;
+  rotation.precision(10);
+  rotation << " rotation " << axis.x() << " " << axis.y() << " " << axis.z() << " " << angle;
+  bent.insert(bent.find(anchor) + anchor.size(), rotation.str());
+  const fs::path bent_path = dir / ("bent_" + joint + ".wrl");
+  scan::writeFileAtomic(bent_path, bent);
+  EXPECT_EQ(independentReader(bent_path), "");
+  const auto moved = testing::segmentPoints(testing::parseVrml(bent));
+  const Eigen::Vector3d c(centre[0], centre[1], centre[2]);
+  const Eigen::AngleAxisd r(angle, axis);
+  for (const auto& [segment, points] : rest) {
+    const bool moves = std::find(below.begin(), below.end(), segment) != below.end();
+    ASSERT_EQ(points.size(), moved.at(segment).size());
+    double worst = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d expected = moves ? Eigen::Vector3d(c + r * (points[i] - c)) : points[i];
+      worst = std::max(worst, (moved.at(segment)[i] - expected).norm());
+    }
+    EXPECT_LT(worst, 1e-9) << joint << ": " << segment;
+  }
 }
 
 TEST_F(SampleReconstructTest, RotatingTheElbowJointBendsTheForearm) {
@@ -221,31 +272,28 @@ TEST_F(SampleReconstructTest, RotatingTheElbowJointBendsTheForearm) {
   for (const char* s : {"skull", "l5", "pelvis", "l_upperarm", "l_forearm", "l_hand", "r_upperarm",
                         "r_forearm", "r_hand"})
     ASSERT_GT(rest.count(s), 0u) << s;
-  // The elbow's centre as written, then a 60° bend about the humanoid's +Z axis there.
-  const auto scene = testing::parseVrml(text);
-  const auto elbow = scene.defs.at("hanim_l_elbow")->numbers("center");
-  ASSERT_EQ(elbow.size(), 3u);
-  const std::string anchor = "name \"l_elbow\"";
-  std::string bent = text;
-  bent.insert(bent.find(anchor) + anchor.size(), " rotation 0 0 1 1.0471976");
-  const fs::path bent_path = root_ / "scan/bent.wrl";
-  scan::writeFileAtomic(bent_path, bent);
-  EXPECT_EQ(independentReader(bent_path), "");
-  const auto moved = testing::segmentPoints(testing::parseVrml(bent));
-  const Eigen::Vector3d c(elbow[0], elbow[1], elbow[2]);
-  const Eigen::AngleAxisd r(1.0471976, Eigen::Vector3d::UnitZ());
-  for (const auto& [segment, points] : rest) {
-    const bool below = segment == "l_forearm" || segment == "l_hand";
-    ASSERT_EQ(points.size(), moved.at(segment).size());
-    double worst = 0;
-    for (size_t i = 0; i < points.size(); ++i) {
-      const Eigen::Vector3d expected = below ? Eigen::Vector3d(c + r * (points[i] - c)) : points[i];
-      worst = std::max(worst, (moved.at(segment)[i] - expected).norm());
-    }
-    EXPECT_LT(worst, 1e-9) << segment;
-  }
+  expectBendsAt(root_ / "scan", "l_elbow", Eigen::Vector3d::UnitZ(), {"l_forearm", "l_hand"});
   // And it did move: the fingertip end of the hand rose.
-  EXPECT_GT(moved.at("l_hand").back().y() - rest.at("l_hand").back().y(), 0.2);
+  const std::string bent = slurp(root_ / "scan/bent_l_elbow.wrl");
+  EXPECT_GT(testing::segmentPoints(testing::parseVrml(bent)).at("l_hand").back().y() -
+                rest.at("l_hand").back().y(),
+            0.2);
+}
+
+// The legs: H-Anim's LOA-1 hip, knee and ankle joints, each with its segment (thigh, calf,
+// hindfoot); bending a knee 60° swings the calf and the foot about it, nothing else.
+TEST_F(SampleReconstructTest, TheLegsAreLoa1JointsAndSegmentsThatBend) {
+  ASSERT_TRUE(report_.ok) << report_.error;
+  const auto scene = testing::parseVrml(slurp(root_ / "scan/model.wrl"));
+  const auto rest = testing::segmentPoints(scene);
+  for (const char* s : {"l_thigh", "l_calf", "l_hindfoot", "r_thigh", "r_calf", "r_hindfoot"})
+    EXPECT_GT(rest.count(s), 0u) << s;
+  for (const char* j : {"hanim_sacroiliac", "hanim_l_hip", "hanim_l_knee", "hanim_l_ankle",
+                        "hanim_r_hip", "hanim_r_knee", "hanim_r_ankle"})
+    EXPECT_TRUE(scene.defs.contains(j)) << j;
+  expectBendsAt(root_ / "scan", "r_knee", Eigen::Vector3d::UnitX(), {"r_calf", "r_hindfoot"});
+  expectBendsAt(root_ / "scan", "l_hip", Eigen::Vector3d::UnitX(),
+                {"l_thigh", "l_calf", "l_hindfoot"});
 }
 
 }  // namespace
