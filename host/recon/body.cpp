@@ -13,8 +13,7 @@ using camera::Camera;
 constexpr double kKneeHeight = 0.285;
 constexpr double kAnkleHeight = 0.039;
 
-constexpr const char* kLegJoints[] = {"crotch", "l_hip",   "r_hip",  "l_knee",
-                                      "r_knee", "l_ankle", "r_ankle"};
+constexpr const char* kLegJoints[] = {"l_hip", "r_hip", "l_knee", "r_knee", "l_ankle", "r_ankle"};
 
 Vec2 joint(const ViewInput& view, const char* view_name, const std::string& name) {
   const auto it = view.joints.find(name);
@@ -244,9 +243,19 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   const bool has_legs = std::all_of(std::begin(kLegJoints), std::end(kLegJoints),
                                     [&](const char* name) { return body.joints.contains(name); });
   if (has_legs) {
-    const Vec3 crotch = body.joints.at("crotch");
+    // The legs begin at the crotch. Without one (legs together, or a skirt) they begin at the
+    // hips, or where the torso ends if that is higher: the appliance cuts touching legs at
+    // the hips, and a skirt at its hem, so the torso's slices below the hips go and the lower
+    // body there is parted into the legs instead, at its middle.
+    const double hips_z = 0.5 * (body.joints.at("l_hip").z() + body.joints.at("r_hip").z());
+    const Vec3 top = body.joints.contains("crotch")
+                         ? body.joints.at("crotch")
+                         : Vec3(0, 0, std::max(hips_z, centreOf(body.torso.back()).z()));
+    while (body.torso.size() > 2 && centreOf(body.torso.back()).z() < top.z())
+      body.torso.pop_back();
     // About one front-view pixel per slice at the legs, as the torso's rows.
-    const double step_m = options.row_step_px * front.depth(crotch) / front.k(0, 0);
+    const double step_m =
+        options.row_step_px * front.depth(body.joints.at("l_hip")) / front.k(0, 0);
     // The legs' axes as the views place them; the knees and ankles then move to their heights.
     const std::map<std::string, Vec3> seen = body.joints;
     const double stature = body.joints.at("head_top").z();
@@ -260,7 +269,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       leg.side_mask = &in.side.mask;
       leg.axis = {seen.at(p + "hip"), seen.at(p + "knee"), seen.at(p + "ankle")};
       leg.other_axis = {seen.at(o + "hip"), seen.at(o + "knee"), seen.at(o + "ankle")};
-      leg.top_z = crotch.z();
+      leg.top_z = top.z();
       leg.bottom_z = 0.5 * step_m;
       leg.step_m = step_m;
       std::vector<Slice> slices;

@@ -215,9 +215,11 @@ Measurements measure(const Body& body) {
   // Each leg on its own below the crotch.
   for (const auto& [s, slices] : body.legs) {
     const auto leg_cut = [&](double h) { return girthAt(slices, h); };
-    const double crotch_z = j.at("crotch").z();
+    // The thigh where there is a crotch to measure it from.
+    const double crotch_z = j.contains("crotch") ? j.at("crotch").z() : -1.0;
     const double knee_z = j.at(s + "_knee").z();
-    if (const auto g = extremeCut(leg_cut, crotch_z - 0.10, crotch_z - 0.01, true)) {
+    if (const auto g = crotch_z > 0 ? extremeCut(leg_cut, crotch_z - 0.10, crotch_z - 0.01, true)
+                                    : std::nullopt) {
       m.girths[s + "_thigh"] = *g;
       m.girth_definitions[s + "_thigh"] = {
           "maximum convex perimeter of horizontal cuts of the leg every 2.5 mm from 100 mm to "

@@ -107,7 +107,11 @@ TEST(PopulationAccuracyTest, WholeBodyMeasurementsAgainstTheExactTape) {
     girth("waist", "large girth", 9, -0.40, 0.40);
     girth("hip", "large girth", 9, -0.45, 0.45);
     girth("neck", "small girth", 4, -0.15, 0.15);
+    // Each leg on its own, parted at x = 0 as the product parts touching legs; not under a
+    // skirt, whose cut is no leg's.
     for (const std::string s : {"l", "r"}) {
+      if (shape.skirt)
+        break;
       const double lo = s == "l" ? 0.0 : -0.45, hi = s == "l" ? 0.45 : 0.0;
       girth(s + "_thigh", "small girth", 4, lo, hi);
       girth(s + "_knee", "small girth", 4, lo, hi);
