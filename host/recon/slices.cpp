@@ -95,6 +95,11 @@ std::string where(const std::string& part, const char* kind, double coord) {
   return s.str();
 }
 
+Slice makeSlice(double coord, const std::array<Vec3, 4>& corners, const SectionOptions& section,
+                double exponent) {
+  return {coord, corners, crossSection(corners, section.model, exponent, section.points_per_ring)};
+}
+
 // Keeps the slices that worked; a run of failures wider than `max_gap` (or more than a
 // quarter of all slices failing) fails the part, naming the first failure.
 std::vector<Slice> accept(std::vector<Slice> good, const std::vector<std::string>& failures,
@@ -281,20 +286,17 @@ std::vector<Slice> sliceHorizontally(const HorizontalSlicing& in, const SectionO
       fail("a front ray is parallel to its side ray");
       continue;
     }
-    Slice slice;
-    slice.image_coord = row;
     // Right-front, left-front, left-back, right-back.
     const Vec3 right_front = left_near ? *near_front : *far_front;
     const Vec3 left_front = left_near ? *far_front : *near_front;
     const Vec3 left_back = left_near ? *far_back : *near_back;
     const Vec3 right_back = left_near ? *near_back : *far_back;
-    slice.corners = {right_front, left_front, left_back, right_back};
     if ((left_front - right_front).norm() < 1e-4 || (right_back - right_front).norm() < 1e-4) {
       fail("the slice degenerates to a line");
       continue;
     }
-    slice.ring = crossSection(slice.corners, section.model, exponent, section.points_per_ring);
-    good.push_back(std::move(slice));
+    good.push_back(
+        makeSlice(row, {right_front, left_front, left_back, right_back}, section, exponent));
   }
   return accept(std::move(good), failures, failed_at, in.max_gap_px, in.step_px, part, total);
 }
@@ -357,11 +359,7 @@ std::vector<Slice> sliceVertically(const VerticalSlicing& in, const SectionOptio
       fail("a viewing ray is parallel to an offset plane");
       continue;
     }
-    Slice slice;
-    slice.image_coord = col;
-    slice.corners = {*c1, *c2, *c3, *c4};
-    slice.ring = crossSection(slice.corners, section.model, exponent, section.points_per_ring);
-    good.push_back(std::move(slice));
+    good.push_back(makeSlice(col, {*c1, *c2, *c3, *c4}, section, exponent));
   }
   return accept(std::move(good), failures, failed_at, in.max_gap_px, in.step_px, part, total);
 }
@@ -503,11 +501,8 @@ std::vector<Slice> sliceLeg(const LegSlicing& in, const SectionOptions& section,
       fail("the two cameras' directions are parallel at the leg");
       continue;
     }
-    Slice slice;
-    slice.image_coord = mm;
-    slice.corners = {*right_front, *left_front, *left_back, *right_back};
-    slice.ring = crossSection(slice.corners, section.model, exponent, section.points_per_ring);
-    good.push_back(std::move(slice));
+    good.push_back(
+        makeSlice(mm, {*right_front, *left_front, *left_back, *right_back}, section, exponent));
   }
   return accept(std::move(good), failures, failed_at, 1000 * in.max_gap_m, 1000 * in.step_m, part,
                 total);
