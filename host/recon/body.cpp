@@ -216,7 +216,8 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   // The legs' joints (the whole body, 2D from the appliance): the hips and the crotch on the
   // mid-plane, as the arms' joints; knees and ankles where the front view's ray meets the
   // plane of the side view's column through them: the side view gives their depth, the front
-  // view, which sees the legs apart, their breadth and height.
+  // view, which sees the legs apart, their breadth and height. These give the legs' axes; the
+  // knees and ankles then move to their heights in the legs' cuts (below).
   for (const char* name : {"l_hip", "r_hip", "crotch"}) {
     if (in.front.joints.contains(name))
       onMid(name);

@@ -320,9 +320,9 @@ std::string measurementsJson(const Measurements& m, const std::string& scan_id,
        {{"method",
          "head_top and skullbase triangulated from the front and side views (closest points of "
          "the two rays); arm joints, hips and crotch where their front-view rays meet the "
-         "mid-plane; knees and ankles where their front-view rays meet the side view's plane "
-         "of their column; vl5 and HumanoidRoot the centres of the waist and lowest torso "
-         "slices"}}}};
+         "mid-plane; knees and ankles at 0.285 and 0.039 of the stature (Drillis & Contini) "
+         "in the middle of the leg's horizontal cut there; vl5 and HumanoidRoot the centres "
+         "of the waist and lowest torso slices"}}}};
   out["notes"] = notes;
   return out.dump(2) + "\n";
 }
