@@ -83,7 +83,7 @@ struct Host {
   std::unique_ptr<server::ScanStore> store;
   std::unique_ptr<server::Server> server;
   std::thread thread;
-  Host(const fs::path& dir, int workers) {
+  Host(const fs::path& dir, int workers, bool textured = false) {
     const Fixture& f = fixture();
     server::ServerConfig c;
     c.listen_address = "127.0.0.1";
@@ -92,7 +92,7 @@ struct Host {
     c.cameras = f.root / "cameras.json";
     c.tls = {f.root / "pki/ca.crt", f.root / "pki/host-1.crt", f.root / "pki/host-1.key", {}};
     c.workers = workers;
-    c.textured = false;
+    c.textured = textured;
     store = std::make_unique<server::ScanStore>(dir);
     server = std::make_unique<server::Server>(c, *store);
     thread = std::thread([this] { server->run(); });
@@ -149,13 +149,14 @@ void BM_MemcpyFloorCapture(benchmark::State& state) {
 BENCHMARK(BM_MemcpyFloorCapture)->Unit(benchmark::kMillisecond);
 
 // Last capture → model.wrl on the host's disk: processCapture on the appliance, the package
-// spooled, uploaded, acknowledged, stored and reconstructed (no texture) by the host.
+// spooled, uploaded, acknowledged, stored and reconstructed by the host (the whole body;
+// without and with texture).
 void BM_CaptureToModelOnHost(benchmark::State& state) {
   const Fixture& f = fixture();
   const fs::path dir = f.root / "capture-to-model";
   fs::remove_all(dir);
   fs::create_directories(dir / "spool");
-  Host host(dir / "store", 1);
+  Host host(dir / "store", 1, state.range(0) != 0);
   uplink::Uplink up(boothConfig(0, host.server->port(), dir / "spool"), nullptr);
   up.start();
   while (!up.stats().connected)
@@ -173,7 +174,12 @@ void BM_CaptureToModelOnHost(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_CaptureToModelOnHost)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CaptureToModelOnHost)
+    ->ArgName("textured")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The floor of the upload: the same packages written and fsynced as the store writes them.
 void BM_DiskFloorPackages(benchmark::State& state) {
