@@ -249,10 +249,10 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     // the hips, and a skirt at its hem, so the torso's slices below the hips go and the lower
     // body there is parted into the legs instead, at its middle.
     const double hips_z = 0.5 * (body.joints.at("l_hip").z() + body.joints.at("r_hip").z());
-    const Vec3 top = body.joints.contains("crotch")
-                         ? body.joints.at("crotch")
-                         : Vec3(0, 0, std::max(hips_z, centreOf(body.torso.back()).z()));
-    while (body.torso.size() > 2 && centreOf(body.torso.back()).z() < top.z())
+    const double top_z = body.joints.contains("crotch")
+                             ? body.joints.at("crotch").z()
+                             : std::max(hips_z, centreOf(body.torso.back()).z());
+    while (body.torso.size() > 2 && centreOf(body.torso.back()).z() < top_z)
       body.torso.pop_back();
     // About one front-view pixel per slice at the legs, as the torso's rows.
     const double step_m =
@@ -270,7 +270,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       leg.side_mask = &in.side.mask;
       leg.axis = {seen.at(p + "hip"), seen.at(p + "knee"), seen.at(p + "ankle")};
       leg.other_axis = {seen.at(o + "hip"), seen.at(o + "knee"), seen.at(o + "ankle")};
-      leg.top_z = top.z();
+      leg.top_z = top_z;
       leg.bottom_z = 0.5 * step_m;
       leg.step_m = step_m;
       std::vector<Slice> slices;
@@ -308,9 +308,9 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
         }
         return out;
       };
-      body.parts.push_back({p + "thigh", p + "hip", between(1e9, knee_z)});
+      body.parts.push_back({p + "thigh", p + "hip", between(top_z, knee_z)});
       body.parts.push_back({p + "calf", p + "knee", between(knee_z, ankle_z)});
-      body.parts.push_back({p + "hindfoot", p + "ankle", between(ankle_z, -1e9)});
+      body.parts.push_back({p + "hindfoot", p + "ankle", between(ankle_z, 0.0)});
       body.legs[side_name] = std::move(slices);
     }
   }
