@@ -119,6 +119,11 @@ if(BODYBOOTH_BUILD_HOST)
               host/pipeline/bad_scan_test.cpp
       DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
            bodybooth_synth nlohmann_json::nlohmann_json)
+    bodybooth_test(host_export_test
+      SOURCES host/export/sample_body.cpp host/export/skin_test.cpp host/export/gltf_test.cpp
+      DEPS bodybooth_export bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
+           nlohmann_json::nlohmann_json)
+    target_compile_definitions(host_export_test PRIVATE BODYBOOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     bodybooth_test(host_motion_test
       SOURCES host/motion/arm_chain_test.cpp host/motion/track_test.cpp
               host/motion/synthetic_track_test.cpp host/motion/animate_test.cpp

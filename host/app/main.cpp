@@ -281,7 +281,7 @@ int main(int argc, char** argv) {
   fs::path cameras_path;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   CLI::App* reconstruct = app.add_subcommand(
-      "reconstruct", "reconstruct scan directories into model.wrl, measurements.json and previews");
+      "reconstruct", "reconstruct scan directories into model.wrl, model.glb, measurements.json and previews");
   reconstruct->add_option("scans", scans, "scan directories (bodybooth-appliance process --out)")
       ->required();
   reconstruct->add_option("--cameras", cameras_path, "camera file from `calibrate`")->required();
@@ -308,7 +308,8 @@ int main(int argc, char** argv) {
   motion::AnimateRequest anim;
   CLI::App* animate = app.add_subcommand(
       "animate",
-      "drive a scan's model by tracked joint angles: an animated VRML97 and, with "
+      "drive a scan's model by tracked joint angles: an animated VRML97, an animated "
+      "skinned glTF and, with "
       "--video, the posed model drawn over every frame");
   animate->add_option("--scan", anim.scan_dir, "the person's scan directory")->required();
   animate->add_option("--cameras", anim.cameras, "camera file from `calibrate`")->required();
@@ -407,8 +408,9 @@ int main(int argc, char** argv) {
     }
     if (*animate) {
       const motion::AnimateResult r = motion::animateScan(anim);
-      std::printf("%zu frames animated in %s", r.frames,
-                  fs::absolute(anim.out_dir / "animation.wrl").string().c_str());
+      std::printf("%zu frames animated in %s and %s", r.frames,
+                  fs::absolute(anim.out_dir / "animation.wrl").string().c_str(),
+                  fs::absolute(anim.out_dir / "animation.glb").string().c_str());
       if (r.overlays > 0)
         std::printf(", %zu posed overlays in %s", r.overlays,
                     fs::absolute(anim.out_dir / "posed").string().c_str());

@@ -12,6 +12,28 @@ HumanoidFrame humanoidFrame(const recon::Body& body) {
   return f;
 }
 
+const std::vector<HumanoidJoint>& loa1Joints() {
+  static const std::vector<HumanoidJoint> kJoints = {
+      {"HumanoidRoot", "", "HumanoidRoot", ""},
+      {"sacroiliac", "HumanoidRoot", "HumanoidRoot", "pelvis"},
+      {"l_hip", "sacroiliac", "l_hip", "l_thigh"},
+      {"l_knee", "l_hip", "l_knee", "l_calf"},
+      {"l_ankle", "l_knee", "l_ankle", "l_hindfoot"},
+      {"r_hip", "sacroiliac", "r_hip", "r_thigh"},
+      {"r_knee", "r_hip", "r_knee", "r_calf"},
+      {"r_ankle", "r_knee", "r_ankle", "r_hindfoot"},
+      {"vl5", "HumanoidRoot", "vl5", "l5"},
+      {"skullbase", "vl5", "skullbase", "skull"},
+      {"l_shoulder", "vl5", "l_shoulder", "l_upperarm"},
+      {"l_elbow", "l_shoulder", "l_elbow", "l_forearm"},
+      {"l_wrist", "l_elbow", "l_wrist", "l_hand"},
+      {"r_shoulder", "vl5", "r_shoulder", "r_upperarm"},
+      {"r_elbow", "r_shoulder", "r_elbow", "r_forearm"},
+      {"r_wrist", "r_elbow", "r_wrist", "r_hand"},
+  };
+  return kJoints;
+}
+
 std::vector<Mesh> buildMeshes(const recon::Body& body, const HumanoidFrame& frame) {
   std::vector<Mesh> meshes;
   for (const recon::Part& part : body.parts) {

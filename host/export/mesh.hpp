@@ -38,6 +38,17 @@ struct HumanoidFrame {
 };
 HumanoidFrame humanoidFrame(const recon::Body& body);
 
+// The H-Anim LOA-1 joints the product writes (ISO 19774: HumanoidRoot, sacroiliac, vl5,
+// skullbase, the arms' and the legs' joints), parents before their children, each child
+// after its older siblings.
+struct HumanoidJoint {
+  std::string name;
+  std::string parent;   // "" for HumanoidRoot
+  std::string centre;   // the recon::Body::joints key of its centre
+  std::string segment;  // the segment hanging from it; "" for none
+};
+const std::vector<HumanoidJoint>& loa1Joints();
+
 // One mesh per part; the skull is closed at the head top, each hand at the fingertip and
 // each foot at the sole.
 // Vertices are in the humanoid frame. Throws recon::ReconError when a point is not finite.

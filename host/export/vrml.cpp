@@ -1,46 +1,19 @@
 #include "host/export/vrml.hpp"
 
-#include <algorithm>
-#include <charconv>
-#include <cmath>
-#include <cstdint>
 #include <functional>
 #include <map>
 #include <string_view>
 
+#include "host/export/text.hpp"
+
 namespace bodybooth::exporter {
 namespace {
 
-// Appends `v` with `decimals` places (no "-0.000"), as a scaled integer: exact rounding
-// to the last place, and several times faster than formatting a double (the big arrays of
-// a model are most of its bytes).
-void append(std::string& out, double v, int decimals) {
-  static constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
-  const int64_t scale = kScale[std::clamp(decimals, 0, 6)];
-  const int64_t q = std::llround(v * static_cast<double>(scale));
-  const uint64_t mag = static_cast<uint64_t>(q < 0 ? -q : q);
-  if (q < 0)
-    out += '-';
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, mag / static_cast<uint64_t>(scale));
-  out.append(buf, static_cast<size_t>(r.ptr - buf));
-  if (decimals <= 0)
-    return;
-  out += '.';
-  uint64_t frac = mag % static_cast<uint64_t>(scale);
-  char digits[8];
-  for (int i = decimals - 1; i >= 0; --i) {
-    digits[i] = static_cast<char>('0' + frac % 10);
-    frac /= 10;
-  }
-  out.append(digits, static_cast<size_t>(decimals));
-}
+using text::appendFixed;
+using text::appendInt;
 
-// Locale-independent fixed-point numbers.
 std::string num(double v, int decimals = 5) {
-  std::string s;
-  append(s, v, decimals);
-  return s;
+  return text::fixed(v, decimals);
 }
 std::string vec(const Vec3& v) {
   return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
@@ -61,12 +34,6 @@ void putLines(std::string& out, const std::string& indent, std::string_view line
   }
 }
 
-void appendInt(std::string& out, int v) {
-  char buf[16];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, static_cast<size_t>(r.ptr - buf));
-}
-
 // Appends vectors of `n` components, `per_line` to a line, each line indented by `indent`.
 template <typename V>
 void appendArray(std::string& out, const std::vector<V>& values, int n, int decimals, int per_line,
@@ -75,7 +42,7 @@ void appendArray(std::string& out, const std::vector<V>& values, int n, int deci
     if (i % static_cast<size_t>(per_line) == 0)
       out += indent;
     for (int c = 0; c < n; ++c) {
-      append(out, values[i][c], decimals);
+      appendFixed(out, values[i][c], decimals);
       out += c + 1 < n ? ' ' : ',';
     }
     out += (i + 1) % static_cast<size_t>(per_line) == 0 || i + 1 == values.size() ? '\n' : ' ';
@@ -170,13 +137,6 @@ PROTO Humanoid [
 }
 )";
 
-struct JointNode {
-  std::string name;
-  std::string centre_of;  // body.joints key
-  std::vector<std::string> segments;
-  std::vector<std::string> children;
-};
-
 }  // namespace
 
 Vec3 segmentOrigin(const recon::Body& body, const HumanoidFrame& frame,
@@ -195,24 +155,13 @@ Vec3 segmentOrigin(const recon::Body& body, const HumanoidFrame& frame,
 
 std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
                       const HumanoidFrame& frame, const VrmlInfo& info) {
-  const std::map<std::string, JointNode> joints = {
-      {"HumanoidRoot", {"HumanoidRoot", "HumanoidRoot", {}, {"sacroiliac", "vl5"}}},
-      {"sacroiliac", {"sacroiliac", "HumanoidRoot", {"pelvis"}, {"l_hip", "r_hip"}}},
-      {"l_hip", {"l_hip", "l_hip", {"l_thigh"}, {"l_knee"}}},
-      {"l_knee", {"l_knee", "l_knee", {"l_calf"}, {"l_ankle"}}},
-      {"l_ankle", {"l_ankle", "l_ankle", {"l_hindfoot"}, {}}},
-      {"r_hip", {"r_hip", "r_hip", {"r_thigh"}, {"r_knee"}}},
-      {"r_knee", {"r_knee", "r_knee", {"r_calf"}, {"r_ankle"}}},
-      {"r_ankle", {"r_ankle", "r_ankle", {"r_hindfoot"}, {}}},
-      {"vl5", {"vl5", "vl5", {"l5"}, {"skullbase", "l_shoulder", "r_shoulder"}}},
-      {"skullbase", {"skullbase", "skullbase", {"skull"}, {}}},
-      {"l_shoulder", {"l_shoulder", "l_shoulder", {"l_upperarm"}, {"l_elbow"}}},
-      {"l_elbow", {"l_elbow", "l_elbow", {"l_forearm"}, {"l_wrist"}}},
-      {"l_wrist", {"l_wrist", "l_wrist", {"l_hand"}, {}}},
-      {"r_shoulder", {"r_shoulder", "r_shoulder", {"r_upperarm"}, {"r_elbow"}}},
-      {"r_elbow", {"r_elbow", "r_elbow", {"r_forearm"}, {"r_wrist"}}},
-      {"r_wrist", {"r_wrist", "r_wrist", {"r_hand"}, {}}},
-  };
+  std::map<std::string, const HumanoidJoint*> joints;
+  std::map<std::string, std::vector<std::string>> children;
+  for (const HumanoidJoint& j : loa1Joints()) {
+    joints[j.name] = &j;
+    if (!j.parent.empty())
+      children[j.parent].push_back(j.name);
+  }
   std::map<std::string, const Mesh*> by_segment;
   size_t bytes = 64 * 1024;  // the header and the hierarchy's text
   for (const Mesh& m : meshes) {
@@ -247,17 +196,15 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
   auto indent = [](int depth) { return std::string(static_cast<size_t>(2 * depth), ' '); };
   std::function<void(const std::string&, int)> writeJoint = [&](const std::string& name,
                                                                 int depth) {
-    const JointNode& j = joints.at(name);
+    const HumanoidJoint& j = *joints.at(name);
     joint_order.push_back(name);
     const std::string in = indent(depth);
     put(out, in, "DEF hanim_", name, " Joint {\n");
     put(out, in, "  name ", quoted(name), "\n");
-    put(out, in, "  center ", vec(frame.toHumanoid(body.joints.at(j.centre_of))), "\n");
+    put(out, in, "  center ", vec(frame.toHumanoid(body.joints.at(j.centre))), "\n");
     put(out, in, "  children [\n");
-    for (const std::string& seg : j.segments) {
-      const auto it = by_segment.find(seg);
-      if (it == by_segment.end())
-        continue;
+    if (const auto it = by_segment.find(j.segment); it != by_segment.end()) {
+      const std::string& seg = j.segment;
       const Mesh& m = *it->second;
       segment_order.push_back(seg);
       const Vec3 origin = segmentOrigin(body, frame, seg);
@@ -324,9 +271,9 @@ std::string writeVrml(const recon::Body& body, const std::vector<Mesh>& meshes,
                "  ]\n"
                "}\n");
     }
-    for (const std::string& child : j.children) {
+    for (const std::string& child : children[name]) {
       // A scan without the legs' joints (from before the whole body) has no legs.
-      if (body.joints.contains(joints.at(child).centre_of))
+      if (body.joints.contains(joints.at(child)->centre))
         writeJoint(child, depth + 2);
     }
     put(out, in, "  ]\n");

@@ -93,6 +93,42 @@ std::map<std::string, Eigen::AngleAxisd> jointRotations(const AngleFrame& a) {
   return out;
 }
 
+std::vector<AngleFrame> holdLostAngles(const std::vector<AngleFrame>& angles) {
+  std::vector<AngleFrame> held;
+  AngleFrame last;
+  for (const AngleFrame& f : angles) {
+    for (size_t arm = 0; arm < 2; ++arm)
+      for (size_t j = 0; j < 3; ++j)
+        if (f.deg[arm][j])
+          last.deg[arm][j] = f.deg[arm][j];
+    last.frame = f.frame;
+    held.push_back(last);
+  }
+  return held;
+}
+
+namespace {
+void checkRate(const std::vector<AngleFrame>& angles, double fps) {
+  if (angles.empty())
+    throw AnimateError("no angle frames to animate");
+  if (!(fps > 0 && fps <= 1000))
+    throw AnimateError("frame rate " + std::to_string(fps) + " is outside (0, 1000]");
+}
+}  // namespace
+
+exporter::GltfAnimation gltfAnimation(const std::vector<AngleFrame>& angles, double fps) {
+  checkRate(angles, fps);
+  exporter::GltfAnimation anim;
+  anim.name = "tracked";
+  const std::vector<AngleFrame> held = holdLostAngles(angles);
+  for (size_t i = 0; i < held.size(); ++i) {
+    anim.times.push_back(static_cast<double>(i) / fps);
+    for (const auto& [joint, r] : jointRotations(held[i]))
+      anim.rotations[joint].emplace_back(r);
+  }
+  return anim;
+}
+
 std::vector<exporter::Mesh> poseMeshes(const std::vector<exporter::Mesh>& meshes,
                                        const recon::Body& body,
                                        const exporter::HumanoidFrame& frame,
@@ -130,10 +166,7 @@ std::string writeAnimatedVrml(const recon::Body& body, const std::vector<exporte
                               const std::vector<AngleFrame>& angles, double fps,
                               const std::map<std::string, std::string>& textures,
                               const std::string& title) {
-  if (angles.empty())
-    throw AnimateError("no angle frames to animate");
-  if (!(fps > 0 && fps <= 1000))
-    throw AnimateError("frame rate " + std::to_string(fps) + " is outside (0, 1000]");
+  checkRate(angles, fps);
   int held = 0;
   for (const auto& f : angles)
     for (const auto& arm : f.deg)
@@ -151,16 +184,9 @@ std::string writeAnimatedVrml(const recon::Body& body, const std::vector<exporte
   a.precision(5);
   const double n = static_cast<double>(angles.size());
   a << "\nDEF bodybooth_clock TimeSensor { cycleInterval " << n / fps << " loop TRUE }\n";
-  // Lost angles hold the last value tracked (0, the T-pose, before the first).
   std::vector<std::map<std::string, Eigen::AngleAxisd>> rot;
-  AngleFrame last;
-  for (const AngleFrame& f : angles) {
-    for (size_t arm = 0; arm < 2; ++arm)
-      for (size_t j = 0; j < 3; ++j)
-        if (f.deg[arm][j])
-          last.deg[arm][j] = f.deg[arm][j];
-    rot.push_back(jointRotations(last));
-  }
+  for (const AngleFrame& f : holdLostAngles(angles))
+    rot.push_back(jointRotations(f));
   for (const char* arm : kArms) {
     for (const char* joint : kJoints) {
       const std::string name = std::string(arm) + joint;

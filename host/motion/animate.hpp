@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "host/export/gltf.hpp"
 #include "host/export/mesh.hpp"
 #include "host/recon/body.hpp"
 
@@ -40,6 +41,14 @@ std::vector<AngleFrame> readAngles(const std::filesystem::path& csv);
 // l_/r_wrist, each relative to its parent as an H-Anim Joint's rotation is. A missing angle
 // is 0 (the T-pose).
 std::map<std::string, Eigen::AngleAxisd> jointRotations(const AngleFrame& angles);
+
+// The frames with every lost angle replaced by the last one tracked before it (0, the
+// T-pose, before the first): what the animations show.
+std::vector<AngleFrame> holdLostAngles(const std::vector<AngleFrame>& angles);
+
+// The angles as a glTF animation: one rotation track per arm joint, frame i at i / fps
+// seconds, lost angles held. Throws AnimateError for no frames or a rate outside (0, 1000].
+exporter::GltfAnimation gltfAnimation(const std::vector<AngleFrame>& angles, double fps);
 
 // The meshes posed by those rotations (the Joint hierarchy applied in code, as a VRML
 // browser would), vertices in the humanoid frame.
@@ -70,8 +79,10 @@ struct AnimateResult {
   size_t overlays = 0;
 };
 
-// Reconstructs the scan's body, writes OUTDIR/animation.wrl and, with a video, one
-// OUTDIR/posed/<frame>.png per frame. Throws AnimateError naming the step and the reason.
+// Reconstructs the scan's body, writes OUTDIR/animation.wrl (its textures copied beside
+// it), OUTDIR/animation.glb (the skinned body, textured from the scan's textures) and, with a
+// video, one OUTDIR/posed/<frame>.png per frame. Throws AnimateError naming the step and the
+// reason.
 AnimateResult animateScan(const AnimateRequest& request);
 
 }  // namespace bodybooth::motion

@@ -1,3 +1,4 @@
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/camera/camera.hpp"
@@ -27,6 +28,7 @@ AnimateResult animateScan(const AnimateRequest& req) {
   // The textures beside the animation, named relative to it: the output directory can be
   // moved, copied or served over HTTP whole.
   std::map<std::string, std::string> textures;
+  std::vector<exporter::SegmentTexture> images;
   for (const auto& m : meshes) {
     const std::string name = "texture_" + m.segment + ".png";
     const fs::path t = req.scan_dir / name;
@@ -38,10 +40,20 @@ AnimateResult animateScan(const AnimateRequest& req) {
       throw AnimateError((req.out_dir / name).string() +
                          ": cannot copy the texture there: " + ec.message());
     textures[m.segment] = name;
+    images.push_back({m.segment, cv::imread(t.string(), cv::IMREAD_COLOR)});
+    if (images.back().image.empty())
+      throw AnimateError(t.string() + ": cannot read the texture");
   }
+  // The skinned body is textured only when every patch has its texture.
+  if (images.size() != meshes.size())
+    images.clear();
   scan::writeFileAtomic(req.out_dir / "animation.wrl",
                         writeAnimatedVrml(body, meshes, frame, angles, req.fps, textures,
                                           req.scan_dir.filename().string()));
+  const exporter::GltfAnimation animation = gltfAnimation(angles, req.fps);
+  scan::writeFileAtomic(req.out_dir / "animation.glb",
+                        exporter::writeGlb(exporter::buildSkinnedMesh(body, meshes, frame, images),
+                                           {req.scan_dir.filename().string(), "", &animation}));
   AnimateResult result{angles.size(), 0};
   if (req.video.empty())
     return result;
@@ -52,14 +64,10 @@ AnimateResult animateScan(const AnimateRequest& req) {
     cv::Mat image;
     std::string name;
     fs::create_directories(req.out_dir / "posed");
-    AngleFrame last;
+    const std::vector<AngleFrame> held = holdLostAngles(angles);
     for (size_t i = 0; source.next(image, name); ++i) {
       if (i >= angles.size())
         break;
-      for (size_t arm = 0; arm < 2; ++arm)
-        for (size_t j = 0; j < 3; ++j)
-          if (angles[i].deg[arm][j])
-            last.deg[arm][j] = angles[i].deg[arm][j];
       camera::Camera cam = cameras.at("front");
       const double s = static_cast<double>(image.cols) / cam.width;
       cam.k(0, 0) *= s;
@@ -68,7 +76,7 @@ AnimateResult animateScan(const AnimateRequest& req) {
       cam.k(1, 2) = s * (cam.k(1, 2) + 0.5) - 0.5;
       cam.width = image.cols;
       cam.height = image.rows;
-      const auto posed = poseMeshes(meshes, body, frame, jointRotations(last));
+      const auto posed = poseMeshes(meshes, body, frame, jointRotations(held[i]));
       const cv::Mat silhouette = exporter::modelSilhouette(posed, frame, cam);
       std::vector<std::vector<cv::Point>> outline;
       cv::findContours(silhouette, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);

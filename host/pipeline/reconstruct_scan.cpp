@@ -9,6 +9,7 @@
 
 #include "common/image/image_file.hpp"
 #include "common/scan/scan_dir.hpp"
+#include "host/export/gltf.hpp"
 #include "host/export/mesh.hpp"
 #include "host/export/preview.hpp"
 #include "host/export/vrml.hpp"
@@ -184,8 +185,8 @@ ScanReport reconstructScan(const fs::path& dir,
   };
   // A failed run must not leave an earlier run's model behind looking current.
   for (const char* old :
-       {"model.wrl", "measurements.json", "preview_model_front.png", "preview_model_side.png",
-        "preview_iou_front.png", "preview_iou_side.png"}) {
+       {"model.wrl", "model.glb", "measurements.json", "preview_model_front.png",
+        "preview_model_side.png", "preview_iou_front.png", "preview_iou_side.png"}) {
     std::error_code ignored;
     fs::remove(dir / old, ignored);
   }
@@ -240,6 +241,7 @@ ScanReport reconstructScan(const fs::path& dir,
       throw StepFailure(e.what());
     }
     exporter::VrmlInfo info{manifest.scan_id, report.notes, {}};
+    std::vector<exporter::SegmentTexture> textures;
     if (textured) {
       for (const std::string arm : {"l", "r"}) {
         texture_in.arms_side_pose[arm] = armsSidePose(body, front, input.arms_side, arm);
@@ -255,7 +257,8 @@ ScanReport reconstructScan(const fs::path& dir,
           Eigen::Affine3d(frame.r.transpose()) * Eigen::Translation3d(-frame.origin);
       texture_in.sagittal_mirror = to_h.inverse() * sagittal * to_h;
       texture_in.coronal_mirror = to_h.inverse() * coronal * to_h;
-      for (const auto& t : exporter::textureMeshes(meshes, frame, texture_in, options.texture)) {
+      textures = exporter::textureMeshes(meshes, frame, texture_in, options.texture);
+      for (const auto& t : textures) {
         const std::string file = "texture_" + t.segment + ".png";
         writeImage(file, t.image);
         info.textures[t.segment] = file;
@@ -267,8 +270,12 @@ ScanReport reconstructScan(const fs::path& dir,
     } catch (const recon::ReconError& e) {
       throw StepFailure(e.what());
     }
-    write("measurements.json",
-          recon::measurementsJson(report.measurements, manifest.scan_id, report.notes));
+    const std::string measurements =
+        recon::measurementsJson(report.measurements, manifest.scan_id, report.notes);
+    write("measurements.json", measurements);
+    write("model.glb",
+          exporter::writeGlb(exporter::buildSkinnedMesh(body, meshes, frame, textures),
+                             {manifest.scan_id, "{\"measurements\": " + measurements + "}"}));
     const cv::Mat front_model = exporter::modelSilhouette(meshes, frame, front);
     const cv::Mat side_model = exporter::modelSilhouette(meshes, frame, side);
     report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask, !body.legs.empty());

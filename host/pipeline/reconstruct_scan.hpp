@@ -1,5 +1,6 @@
 // One scan directory in, one body model out (DESIGN.md "reconstruct"): reads the scan
-// package, reconstructs, and writes model.wrl, measurements.json and the preview PNGs into
+// package, reconstructs, and writes model.wrl, model.glb (the skinned body, glTF 2.0),
+// measurements.json and the preview PNGs into
 // the scan directory. Thread-safe: scans may be reconstructed in parallel.
 #pragma once
 

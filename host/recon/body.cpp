@@ -388,7 +388,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   Part skull{"skull", "skullbase", std::move(head_slices)};
   Part l5{"l5", "vl5", {body.torso.begin(), body.torso.begin() + static_cast<long>(split) + 1}};
   Part pelvis{
-      "pelvis", "HumanoidRoot", {body.torso.begin() + static_cast<long>(split), body.torso.end()}};
+      "pelvis", "sacroiliac", {body.torso.begin() + static_cast<long>(split), body.torso.end()}};
   body.parts.insert(body.parts.begin(), {std::move(skull), std::move(l5), std::move(pelvis)});
   return body;
 }

@@ -2,7 +2,8 @@
 # The sample's tracked angles drive its model: the animated VRML is read by an independent
 # VRML97 reader (view3dscene's tovrmlx3d, which exits 0 even on errors: its stderr must be
 # empty), has one interpolator and two ROUTEs per arm joint, a posed overlay per frame, DEF-named
-# viewpoints, and untinted textures beside it.
+# viewpoints, and untinted textures beside it. animation.glb passes Khronos' glTF-Validator
+# and animates the six arm joints over the frames' times.
 # Usage: animate_sample.sh BODYBOOTH_HOST SCANDIR CAMERAS ANGLES FRAMES WORKDIR
 set -u
 host=$1 scan=$2 cameras=$3 angles=$4 frames=$5 work=$6
@@ -31,4 +32,17 @@ for u in $urls; do
 done
 if grep -B1 'ImageTexture' "$wrl" | grep -q 'diffuseColor 0.80'; then fail "a texture is tinted"; fi
 rm -rf "$moved"
+glb="$work/animation.glb"
+node "$(dirname "$0")/../clients/validate_gltf.mjs" "$glb" || fail "glTF-Validator rejects $glb"
+summary=$(node -e '
+  const b = require("fs").readFileSync(process.argv[1]);
+  const doc = JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString());
+  const a = doc.animations[0];
+  const t = doc.accessors[a.samplers[0].input];
+  console.log(a.channels.length, t.count, t.max[0].toFixed(2), doc.skins[0].joints.length);
+' "$glb") || fail "cannot read $glb"
+n=$(ls "$frames" | wc -l)
+last=$(awk -v n="$n" 'BEGIN { printf "%.2f", (n - 1) / 25 }')
+[ "$summary" = "6 $n $last 16" ] ||
+  fail "animation.glb: channels, keys, last time, joints are \"$summary\", expected \"6 $n $last 16\""
 echo "animation behaves"

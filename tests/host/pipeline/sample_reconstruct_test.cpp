@@ -195,7 +195,7 @@ TEST_F(SampleReconstructTest, MeasurementsAgainstTheGroundTruth) {
 
 TEST_F(SampleReconstructTest, WritesEverythingItPromises) {
   ASSERT_TRUE(report_.ok) << report_.error;
-  for (const char* f : {"model.wrl", "measurements.json", "preview_model_front.png",
+  for (const char* f : {"model.wrl", "model.glb", "measurements.json", "preview_model_front.png",
                         "preview_model_side.png", "preview_iou_front.png", "preview_iou_side.png"})
     EXPECT_TRUE(fs::exists(root_ / "scan" / f)) << f;
   const auto j = nlohmann::json::parse(slurp(root_ / "scan/measurements.json"));
