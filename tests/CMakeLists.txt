@@ -121,6 +121,7 @@ if(BODYBOOTH_BUILD_HOST)
            bodybooth_synth nlohmann_json::nlohmann_json)
     bodybooth_test(host_export_test
       SOURCES host/export/sample_body.cpp host/export/skin_test.cpp host/export/gltf_test.cpp
+              host/export/three_test.cpp
       DEPS bodybooth_export bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
            nlohmann_json::nlohmann_json)
     target_compile_definitions(host_export_test PRIVATE BODYBOOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -176,7 +177,16 @@ if(BODYBOOTH_BUILD_HOST)
                      ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1)
     # The model's textures come from the sample's reconstruction, finished before it.
     set_tests_properties(cli.host_animate_sample PROPERTIES
-                         FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles;sample_model")
+                         FIXTURES_REQUIRED "sample_scan;sample_cameras;sample_angles;sample_model"
+                         FIXTURES_SETUP sample_animation)
+    # Blender's own glTF importer on the sample's model.glb and animation.glb.
+    add_test(NAME cli.blender_imports_the_models
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/blender_check.sh
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1/model.glb
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-animate-s1/animation.glb
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-blender)
+    set_tests_properties(cli.blender_imports_the_models PROPERTIES
+                         FIXTURES_REQUIRED "sample_model;sample_animation" TIMEOUT 300)
   endif()
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)

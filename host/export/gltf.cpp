@@ -233,6 +233,13 @@ std::string writeGlb(const SkinnedMesh& mesh, const GltfInfo& info) {
       throw std::invalid_argument("glTF: the extras are not a JSON object");
     scene["extras"] = extras;
   }
+  if (info.world != nullptr) {
+    const Eigen::Matrix3d& r = info.world->r;
+    const Vec3& o = info.world->origin;
+    scene["extras"]["world_from_humanoid"] = {r(0, 0), r(1, 0), r(2, 0), 0.0,     r(0, 1), r(1, 1),
+                                              r(2, 1), 0.0,     r(0, 2), r(1, 2), r(2, 2), 0.0,
+                                              o.x(),   o.y(),   o.z(),   1.0};
+  }
   doc["scenes"] = {scene};
   doc["scene"] = 0;
   std::vector<uint8_t>& data = bin.bytes();

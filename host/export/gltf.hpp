@@ -28,6 +28,9 @@ struct GltfInfo {
   std::string title;        // e.g. the scan id; names the scene and the mesh
   std::string extras_json;  // a JSON object for the scene's extras (e.g. the measurements)
   const GltfAnimation* animation = nullptr;
+  // When set, the scene's extras.world_from_humanoid: the column-major 4 × 4 matrix that
+  // puts the model where it stood in the booth's world frame (the calibration cube's).
+  const HumanoidFrame* world = nullptr;
   int jpeg_quality = 90;
 };
 

@@ -86,6 +86,51 @@ cv::Mat packAtlas(const std::vector<SegmentTexture>& textures,
   return atlas;
 }
 
+// Where two patches share a ring (each piece ends on its neighbour's first slice), their
+// vertices lie at the same points but were each given their own patch's normal and weights:
+// shading would crease there (a ring at every joint) and a bend could part them. Such
+// vertices get one normal and one set of weights, the mean of theirs; they stay separate
+// vertices only for their textures' coordinates.
+void weldSeams(SkinnedMesh& mesh) {
+  constexpr double kSame = 1e-5;  // 0.01 mm: the same slice's point, not a neighbour
+  std::map<std::array<int64_t, 3>, std::vector<size_t>> at;
+  for (size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Vec3& p = mesh.vertices[v];
+    at[{std::llround(p.x() / kSame), std::llround(p.y() / kSame), std::llround(p.z() / kSame)}]
+        .push_back(v);
+  }
+  std::vector<double> w(mesh.joints.size());
+  for (const auto& [key, same] : at) {
+    if (same.size() < 2)
+      continue;
+    Vec3 n = Vec3::Zero();
+    std::fill(w.begin(), w.end(), 0.0);
+    for (size_t v : same) {
+      n += mesh.normals[v];
+      for (size_t s = 0; s < 4; ++s)
+        w[mesh.influence[v][s]] += static_cast<double>(mesh.weight[v][s]);
+    }
+    std::array<uint8_t, 4> influence{};
+    std::array<float, 4> weight{};
+    std::vector<size_t> order(w.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::partial_sort(order.begin(), order.begin() + 4, order.end(),
+                      [&](size_t a, size_t b) { return w[a] > w[b]; });
+    const double sum = w[order[0]] + w[order[1]] + w[order[2]] + w[order[3]];
+    for (size_t s = 0; s < 4; ++s) {
+      influence[s] = static_cast<uint8_t>(w[order[s]] > 0 ? order[s] : 0);
+      weight[s] = static_cast<float>(w[order[s]] / sum);
+    }
+    weight[0] = 1.0f - (weight[1] + weight[2] + weight[3]);
+    const Vec3 unit = n.norm() > 1e-12 ? Vec3(n.normalized()) : mesh.normals[same[0]];
+    for (size_t v : same) {
+      mesh.normals[v] = unit;
+      mesh.influence[v] = influence;
+      mesh.weight[v] = weight;
+    }
+  }
+}
+
 }  // namespace
 
 SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& meshes,
@@ -251,6 +296,7 @@ SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& m
   }
   if (!textures.empty() && out.uv.size() != out.vertices.size())
     throw std::invalid_argument("skinning: textures were given for some of the meshes only");
+  weldSeams(out);
   return out;
 }
 

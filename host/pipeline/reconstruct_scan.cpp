@@ -13,6 +13,7 @@
 #include "host/export/mesh.hpp"
 #include "host/export/preview.hpp"
 #include "host/export/vrml.hpp"
+#include "host/export/x3d.hpp"
 
 namespace bodybooth::pipeline {
 namespace {
@@ -185,7 +186,7 @@ ScanReport reconstructScan(const fs::path& dir,
   };
   // A failed run must not leave an earlier run's model behind looking current.
   for (const char* old :
-       {"model.wrl", "model.glb", "measurements.json", "preview_model_front.png",
+       {"model.wrl", "model.glb", "model.x3d", "measurements.json", "preview_model_front.png",
         "preview_model_side.png", "preview_iou_front.png", "preview_iou_side.png"}) {
     std::error_code ignored;
     fs::remove(dir / old, ignored);
@@ -273,9 +274,11 @@ ScanReport reconstructScan(const fs::path& dir,
     const std::string measurements =
         recon::measurementsJson(report.measurements, manifest.scan_id, report.notes);
     write("measurements.json", measurements);
+    const exporter::SkinnedMesh skinned = exporter::buildSkinnedMesh(body, meshes, frame, textures);
     write("model.glb",
-          exporter::writeGlb(exporter::buildSkinnedMesh(body, meshes, frame, textures),
-                             {manifest.scan_id, "{\"measurements\": " + measurements + "}"}));
+          exporter::writeGlb(skinned, {manifest.scan_id, "{\"measurements\": " + measurements + "}",
+                                       nullptr, &frame}));
+    write("model.x3d", exporter::writeX3d(skinned, {manifest.scan_id, report.notes}));
     const cv::Mat front_model = exporter::modelSilhouette(meshes, frame, front);
     const cv::Mat side_model = exporter::modelSilhouette(meshes, frame, side);
     report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask, !body.legs.empty());

@@ -241,6 +241,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
 
   // Legs and feet (the whole body): each leg sliced from the crotch to the sole, split at the
   // knee and the ankle; the boundary slice belongs to both segments, as at the elbow.
+  std::optional<double> legs_top_z;  // world z of the legs' first slices
   const bool has_legs = std::all_of(std::begin(kLegJoints), std::end(kLegJoints),
                                     [&](const char* name) { return body.joints.contains(name); });
   if (has_legs) {
@@ -254,6 +255,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
                              : std::max(hips_z, centreOf(body.torso.back()).z());
     while (body.torso.size() > 2 && centreOf(body.torso.back()).z() < top_z)
       body.torso.pop_back();
+
     // About one front-view pixel per slice at the legs, as the torso's rows.
     const double step_m =
         options.row_step_px * front.depth(body.joints.at("l_hip")) / front.k(0, 0);
@@ -311,6 +313,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
       body.parts.push_back({p + "thigh", p + "hip", between(top_z, knee_z)});
       body.parts.push_back({p + "calf", p + "knee", between(knee_z, ankle_z)});
       body.parts.push_back({p + "hindfoot", p + "ankle", between(ankle_z, 0.0)});
+      legs_top_z = std::min(legs_top_z.value_or(top_z), slices.front().image_coord / 1000);
       body.legs[side_name] = std::move(slices);
     }
   }
@@ -345,6 +348,7 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
     const std::pair<const char*, const char*> pieces[] = {
         {"upperarm", "shoulder"}, {"forearm", "elbow"}, {"hand", "wrist"}};
     const std::string ends[] = {p + "shoulder", p + "elbow", p + "wrist", p + "fingertip"};
+    std::vector<Part> arm_parts;
     for (int i = 0; i < 3; ++i) {
       arm.first_column = joint(in.front, "front", ends[i]).x();
       // The fingertip column itself is a point: the hand's last slice is one inside it.
@@ -357,11 +361,17 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
                      options.section.limb_exponent);
         if (dir < 0)
           std::reverse(part.slices.begin(), part.slices.end());
-        body.parts.push_back(std::move(part));
+        arm_parts.push_back(std::move(part));
       } catch (const SliceError& e) {
         throw ReconError(e.what());
       }
     }
+    // Each piece ends on its neighbour's first slice, so that the surface has no gap there
+    // (a slice step wide: a dark ring at the elbow and the wrist).
+    for (size_t i = 0; i + 1 < arm_parts.size(); ++i)
+      arm_parts[i].slices.push_back(arm_parts[i + 1].slices.front());
+    for (Part& part : arm_parts)
+      body.parts.push_back(std::move(part));
   }
 
   // The torso split at vl5: the waist, the narrowest slice between 56 % and 68 % of the
@@ -386,9 +396,22 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
   body.joints["vl5"] = centreOf(body.torso[split]);
   body.joints["HumanoidRoot"] = centreOf(body.torso.back());
   Part skull{"skull", "skullbase", std::move(head_slices)};
+  skull.slices.push_back(body.torso.front());  // the neck without a gap to the torso
   Part l5{"l5", "vl5", {body.torso.begin(), body.torso.begin() + static_cast<long>(split) + 1}};
   Part pelvis{
       "pelvis", "sacroiliac", {body.torso.begin() + static_cast<long>(split), body.torso.end()}};
+  // The torso's slices end at the front view's cut row, which lies a few millimetres above
+  // the legs' first slices (the crotch in 3D): the pelvis is carried down to them with its
+  // last cross-section, so that no band of the groin is open between the parts.
+  if (legs_top_z && centreOf(pelvis.slices.back()).z() > *legs_top_z) {
+    Slice down = pelvis.slices.back();
+    const double dz = *legs_top_z - centreOf(down).z();
+    for (Vec3& p : down.ring)
+      p.z() += dz;
+    for (Vec3& p : down.corners)
+      p.z() += dz;
+    pelvis.slices.push_back(std::move(down));
+  }
   body.parts.insert(body.parts.begin(), {std::move(skull), std::move(l5), std::move(pelvis)});
   return body;
 }

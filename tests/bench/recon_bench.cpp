@@ -16,9 +16,11 @@
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
 #include "host/calib/calibrate.hpp"
+#include "host/export/gltf.hpp"
 #include "host/export/mesh.hpp"
 #include "host/export/texture.hpp"
 #include "host/export/vrml.hpp"
+#include "host/export/x3d.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
 
 namespace {
@@ -128,6 +130,48 @@ void BM_Texture(benchmark::State& state) {
     benchmark::DoNotOptimize(exporter::textureMeshes(meshes, frame, in, {}));
 }
 BENCHMARK(BM_Texture)->Unit(benchmark::kMillisecond);
+
+// The skinned body (weights, atlas) and its two files, textured, from the meshes and textures.
+struct Skinnable {
+  recon::Body body;
+  exporter::HumanoidFrame frame;
+  std::vector<exporter::Mesh> meshes;
+  std::vector<exporter::SegmentTexture> textures;
+};
+const Skinnable& skinnable() {
+  static const Skinnable k = [] {
+    const Sample& s = sample();
+    Skinnable out;
+    out.body = recon::reconstructBody(s.input, s.cameras.at("front"), s.cameras.at("side"), {});
+    out.frame = exporter::humanoidFrame(out.body);
+    out.meshes = exporter::buildMeshes(out.body, out.frame);
+    exporter::TextureInput in = s.texture;
+    for (const char* arm : {"l", "r"}) {
+      in.arms_side_pose[arm] = Eigen::Affine3d::Identity();
+      in.arm_mirror[arm] = Eigen::Affine3d::Identity();
+    }
+    out.textures = exporter::textureMeshes(out.meshes, out.frame, in, {});
+    return out;
+  }();
+  return k;
+}
+
+void BM_SkinAndGlb(benchmark::State& state) {
+  const Skinnable& k = skinnable();
+  for (auto _ : state) {
+    const auto skinned = exporter::buildSkinnedMesh(k.body, k.meshes, k.frame, k.textures);
+    benchmark::DoNotOptimize(exporter::writeGlb(skinned, {"bench", "", nullptr, &k.frame}));
+  }
+}
+BENCHMARK(BM_SkinAndGlb)->Unit(benchmark::kMillisecond);
+
+void BM_X3d(benchmark::State& state) {
+  const Skinnable& k = skinnable();
+  const auto skinned = exporter::buildSkinnedMesh(k.body, k.meshes, k.frame, k.textures);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(exporter::writeX3d(skinned, {"bench", {}}));
+}
+BENCHMARK(BM_X3d)->Unit(benchmark::kMillisecond);
 
 // One scan as `bodybooth-host reconstruct` runs it: read, reconstruct, measure, write the
 // model and measurements; without and with texture; without the preview pictures.

@@ -3,7 +3,7 @@
 # VRML97 reader (view3dscene's tovrmlx3d, which exits 0 even on errors: its stderr must be
 # empty), has one interpolator and two ROUTEs per arm joint, a posed overlay per frame, DEF-named
 # viewpoints, and untinted textures beside it. animation.glb passes Khronos' glTF-Validator
-# and animates the six arm joints over the frames' times.
+# and animates the six arm joints over the frames' times; three.js in Chromium plays it.
 # Usage: animate_sample.sh BODYBOOTH_HOST SCANDIR CAMERAS ANGLES FRAMES WORKDIR
 set -u
 host=$1 scan=$2 cameras=$3 angles=$4 frames=$5 work=$6
@@ -45,4 +45,12 @@ n=$(ls "$frames" | wc -l)
 last=$(awk -v n="$n" 'BEGIN { printf "%.2f", (n - 1) / 25 }')
 [ "$summary" = "6 $n $last 16" ] ||
   fail "animation.glb: channels, keys, last time, joints are \"$summary\", expected \"6 $n $last 16\""
+# three.js plays it in Chromium: the arms are elsewhere at 0.8 s (frame 20) than at 0.
+renders=$(node "$(dirname "$0")/../clients/render_gltf.mjs" --glb "$glb" --cameras "$cameras" \
+  --camera front --silhouette --scale 0.5 --time 0 --time 0.8 --out "$work/three") ||
+  fail "three.js could not render $glb"
+echo "$renders"
+changed=$(echo "$renders" | tail -1 | sed 's/.*"changed":\([0-9.]*\).*/\1/')
+awk -v c="$changed" 'BEGIN { exit !(c > 0.05) }' ||
+  fail "three.js shows the body hardly moved between 0 and 0.8 s (changed $changed)"
 echo "animation behaves"

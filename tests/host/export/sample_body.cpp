@@ -32,7 +32,9 @@ SampleBody build() {
       calib::camerasJson(
           {calib::calibrateFromImage(cube, "front", sample / "images/cube_front.jpg"),
            calib::calibrateFromImage(cube, "side", sample / "images/cube_side.jpg")}));
-  const auto cameras = camera::readCameras(root / "cameras.json");
+  s.cameras_file = root / "cameras.json";
+  s.cameras = camera::readCameras(s.cameras_file);
+  const auto& cameras = s.cameras;
   s.scan_dir = root / "scan";
   const pipeline::ScanReport report =
       pipeline::reconstructScan(s.scan_dir, cameras, pipeline::ReconstructOptions{});

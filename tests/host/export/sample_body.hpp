@@ -4,9 +4,11 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "common/camera/camera.hpp"
 #include "host/export/mesh.hpp"
 #include "host/export/skin.hpp"
 #include "host/export/texture.hpp"
@@ -17,6 +19,8 @@ namespace bodybooth::testing {
 
 struct SampleBody {
   std::filesystem::path scan_dir;  // the reconstructed scan (model.glb, model.wrl, …)
+  std::filesystem::path cameras_file;
+  std::map<std::string, camera::Camera> cameras;
   recon::Body body;
   exporter::HumanoidFrame frame;
   std::vector<exporter::Mesh> meshes;

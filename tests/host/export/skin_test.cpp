@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <set>
 
 #include "tests/host/export/sample_body.hpp"
 
@@ -198,6 +199,38 @@ TEST_F(SkinTest, BendingAKneeOrAnElbow90DegreesNeitherTearsNorCollapses) {
               1000 * rigid_knee.widest_gap_growth_m, 1000 * rigid_elbow.widest_gap_growth_m);
   EXPECT_GT(rigid_knee.widest_gap_growth_m, 0.030);
   EXPECT_GT(rigid_elbow.widest_gap_growth_m, 0.030);
+}
+
+// Where patches meet on a shared ring (knees, ankles, elbows, wrists, the neck), their
+// vertices at one point have one normal and one set of weights: no crease in the shading, and
+// nothing that could part them when the joint turns.
+TEST_F(SkinTest, PatchesThatShareARingShareItsNormalsAndWeights) {
+  const SkinnedMesh& m = sample().skinned;
+  std::vector<std::string> segment;
+  for (const Mesh& mesh : sample().meshes)
+    segment.insert(segment.end(), mesh.vertices.size(), mesh.segment);
+  std::map<std::array<double, 3>, std::vector<size_t>> at;
+  for (size_t v = 0; v < m.vertices.size(); ++v)
+    at[{m.vertices[v].x(), m.vertices[v].y(), m.vertices[v].z()}].push_back(v);
+  std::set<std::pair<std::string, std::string>> joined;
+  for (const auto& [p, same] : at) {
+    for (size_t i = 1; i < same.size(); ++i) {
+      const size_t a = same[0], b = same[i];
+      if (segment[a] == segment[b])
+        continue;  // a patch's own seam
+      joined.insert(std::minmax(segment[a], segment[b]));
+      EXPECT_LT((m.normals[a] - m.normals[b]).norm(), 1e-12);
+      EXPECT_EQ(m.influence[a], m.influence[b]);
+      EXPECT_EQ(m.weight[a], m.weight[b]);
+    }
+  }
+  for (const auto& pair :
+       std::vector<std::pair<std::string, std::string>>{{"l5", "skull"},
+                                                        {"l_calf", "l_thigh"},
+                                                        {"l_calf", "l_hindfoot"},
+                                                        {"r_forearm", "r_upperarm"},
+                                                        {"l_forearm", "l_hand"}})
+    EXPECT_TRUE(joined.contains(pair)) << pair.first << " and " << pair.second << " share no ring";
 }
 
 TEST_F(SkinTest, AtRestTheSkinnedMeshIsTheModel) {

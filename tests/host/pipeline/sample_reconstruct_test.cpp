@@ -232,6 +232,27 @@ TEST_F(SampleReconstructTest, AnIndependentReaderParsesTheModel) {
   EXPECT_EQ(independentReader(root_ / "scan/model.wrl"), "");
 }
 
+// model.x3d: X3D 4 XML with a skinned HAnimHumanoid, read without a word by the same reader.
+TEST_F(SampleReconstructTest, TheSkinnedX3dIsReadCleanlyByAnIndependentReader) {
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_EQ(independentReader(root_ / "scan/model.x3d"), "");
+  const std::string text = slurp(root_ / "scan/model.x3d");
+  EXPECT_NE(text.find("<X3D profile=\"Immersive\" version=\"4.0\""), std::string::npos);
+  EXPECT_NE(text.find("<Coordinate containerField=\"skinCoord\""), std::string::npos);
+  EXPECT_NE(text.find("<Shape containerField=\"skin\">"), std::string::npos);
+  EXPECT_NE(text.find("data:image/jpeg;base64,"), std::string::npos);
+  // Every LOA-1 joint is there, and those that bear the surface carry its weights.
+  for (const char* j : {"HumanoidRoot", "sacroiliac", "l_hip", "l_knee", "l_ankle", "r_hip",
+                        "r_knee", "r_ankle", "vl5", "skullbase", "l_shoulder", "l_elbow", "l_wrist",
+                        "r_shoulder", "r_elbow", "r_wrist"}) {
+    const size_t at = text.find("DEF=\"hanim_" + std::string(j) + "\" name=");
+    ASSERT_NE(at, std::string::npos) << j;
+    const std::string tag = text.substr(at, text.find('>', at) - at);
+    EXPECT_EQ(tag.find("skinCoordIndex") != std::string::npos, std::string(j) != "HumanoidRoot")
+        << j;
+  }
+}
+
 // Rotating one Joint of the written humanoid by `angle` about a humanoid axis moves exactly
 // the segments below it, about the joint's centre; an independent reader parses the result.
 void expectBendsAt(const fs::path& dir, const std::string& joint, const Eigen::Vector3d& axis,

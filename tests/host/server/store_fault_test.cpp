@@ -73,7 +73,8 @@ class StoreFaultTest : public LinkFixture {
     dir_ = root_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::create_directories(dir_ / "spool");
     fs::create_directories(store());
-    ASSERT_EQ(::mount("tmpfs", store().c_str(), "tmpfs", 0, "size=48m"), 0) << std::strerror(errno);
+    ASSERT_EQ(::mount("tmpfs", store().c_str(), "tmpfs", 0, "size=160m"), 0)
+        << std::strerror(errno);
   }
   void TearDown() override {
     stopServer();
