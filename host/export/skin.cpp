@@ -93,14 +93,23 @@ cv::Mat packAtlas(const std::vector<SegmentTexture>& textures,
 // vertices only for their textures' coordinates.
 void weldSeams(SkinnedMesh& mesh) {
   constexpr double kSame = 1e-5;  // 0.01 mm: the same slice's point, not a neighbour
-  std::map<std::array<int64_t, 3>, std::vector<size_t>> at;
+  using Key = std::array<int64_t, 3>;
+  std::vector<std::pair<Key, size_t>> keyed(mesh.vertices.size());
   for (size_t v = 0; v < mesh.vertices.size(); ++v) {
-    const Vec3& p = mesh.vertices[v];
-    at[{std::llround(p.x() / kSame), std::llround(p.y() / kSame), std::llround(p.z() / kSame)}]
-        .push_back(v);
+    const Vec3 q = mesh.vertices[v] / kSame;
+    keyed[v] = {{std::llround(q.x()), std::llround(q.y()), std::llround(q.z())}, v};
   }
+  std::sort(keyed.begin(), keyed.end());
   std::vector<double> w(mesh.joints.size());
-  for (const auto& [key, same] : at) {
+  std::vector<size_t> same;
+  for (size_t i = 0; i < keyed.size();) {
+    size_t end = i + 1;
+    while (end < keyed.size() && keyed[end].first == keyed[i].first)
+      ++end;
+    same.clear();
+    for (size_t k = i; k < end; ++k)
+      same.push_back(keyed[k].second);
+    i = end;
     if (same.size() < 2)
       continue;
     Vec3 n = Vec3::Zero();
@@ -223,7 +232,7 @@ SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& m
                                   "\", which has no mesh");
   }
 
-  std::vector<double> w(static_cast<size_t>(n_joints));
+  std::vector<double> w(static_cast<size_t>(n_joints)), c;
   for (const Mesh& m : meshes) {
     const auto own = index.find(m.joint);
     if (own == index.end())
@@ -241,7 +250,7 @@ SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& m
         w[static_cast<size_t>(parent)] += 1 - mass;
       }
       const std::vector<int>& kids = blend_children[static_cast<size_t>(j)];
-      std::vector<double> c(kids.size());
+      c.resize(kids.size());
       for (size_t k = 0; k < kids.size(); ++k)
         c[k] = claims[static_cast<size_t>(kids[k])](p);
       double passed = 0;

@@ -82,7 +82,9 @@ std::string writeX3d(const SkinnedMesh& mesh, const X3dInfo& info) {
         skin[mesh.influence[v][s]].emplace_back(v, mesh.weight[v][s]);
 
   std::string out;
-  out.reserve(130 * mesh.vertices.size() + 64 * 1024);
+  // About 120 bytes a vertex (its point, normal, texture point, weights and its triangles'
+  // indices) and the atlas' base64: enough that the text never regrows.
+  out.reserve(150 * mesh.vertices.size() + (mesh.atlas.total() * 3) / 4 + 64 * 1024);
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<X3D profile=\"Immersive\" version=\"4.0\" "
@@ -162,8 +164,9 @@ std::string writeX3d(const SkinnedMesh& mesh, const X3dInfo& info) {
       throw std::runtime_error("X3D: the texture atlas could not be encoded");
     // A white material: X3D multiplies the texture by the diffuse colour.
     out += "          <Material diffuseColor=\"1 1 1\"/>\n";
-    out += "          <ImageTexture url='\"data:image/jpeg;base64," + base64(jpeg) +
-           "\"' repeatS=\"false\" repeatT=\"false\"/>\n";
+    out += "          <ImageTexture url='\"data:image/jpeg;base64,";
+    out += base64(jpeg);
+    out += "\"' repeatS=\"false\" repeatT=\"false\"/>\n";
   } else {
     out += "          <Material diffuseColor=\"0.80 0.64 0.55\"/>\n";
   }

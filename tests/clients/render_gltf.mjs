@@ -77,7 +77,12 @@ window.render = async (setup) => {
     o.frustumCulled = false;
     if (setup.silhouette) o.material = new THREE.MeshBasicMaterial({ color: 0xffffff });
   });
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x808080, 2.5));
+  // Sky and ground light, and a lamp beside the camera: the photographs carry the booth's
+  // light already, so the model is lit evenly.
+  scene.add(new THREE.HemisphereLight(0xffffff, 0xa0a0a0, 2.5));
+  const lamp = new THREE.DirectionalLight(0xffffff, 1.5);
+  lamp.position.set(...setup.cameraWorld.filter((_, i) => i % 4 === 3).slice(0, 3));
+  scene.add(lamp);
   const camera = new THREE.PerspectiveCamera();
   camera.matrixAutoUpdate = false;
   camera.matrixWorld.set(...setup.cameraWorld);
