@@ -281,7 +281,8 @@ int main(int argc, char** argv) {
   fs::path cameras_path;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   CLI::App* reconstruct = app.add_subcommand(
-      "reconstruct", "reconstruct scan directories into model.wrl, model.glb, measurements.json and previews");
+      "reconstruct",
+      "reconstruct scan directories into model.wrl, model.glb, measurements.json and previews");
   reconstruct->add_option("scans", scans, "scan directories (bodybooth-appliance process --out)")
       ->required();
   reconstruct->add_option("--cameras", cameras_path, "camera file from `calibrate`")->required();

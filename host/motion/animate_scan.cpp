@@ -51,9 +51,10 @@ AnimateResult animateScan(const AnimateRequest& req) {
                         writeAnimatedVrml(body, meshes, frame, angles, req.fps, textures,
                                           req.scan_dir.filename().string()));
   const exporter::GltfAnimation animation = gltfAnimation(angles, req.fps);
-  scan::writeFileAtomic(req.out_dir / "animation.glb",
-                        exporter::writeGlb(exporter::buildSkinnedMesh(body, meshes, frame, images),
-                                           {req.scan_dir.filename().string(), "", &animation, &frame}));
+  scan::writeFileAtomic(
+      req.out_dir / "animation.glb",
+      exporter::writeGlb(exporter::buildSkinnedMesh(body, meshes, frame, images),
+                         {req.scan_dir.filename().string(), "", &animation, &frame}));
   AnimateResult result{angles.size(), 0};
   if (req.video.empty())
     return result;
