@@ -107,6 +107,12 @@ if(BODYBOOTH_BUILD_HOST)
     target_include_directories(bodybooth_vrml_scene PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(bodybooth_vrml_scene PUBLIC Eigen3::Eigen PRIVATE bodybooth_warnings)
 
+    # A capture processed and its cameras calibrated, as the first two commands do.
+    add_library(bodybooth_processed_sample STATIC support/processed_sample.cpp)
+    target_include_directories(bodybooth_processed_sample PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(bodybooth_processed_sample PUBLIC bodybooth_pipeline bodybooth_calib
+                                                     PRIVATE bodybooth_warnings)
+
     bodybooth_test(host_calib_test SOURCES host/calib/epipolar_test.cpp host/calib/calibrate_test.cpp
                    DEPS bodybooth_calib)
     bodybooth_test(host_recon_test
@@ -118,11 +124,11 @@ if(BODYBOOTH_BUILD_HOST)
               host/pipeline/whole_body_test.cpp host/pipeline/population_accuracy_test.cpp
               host/pipeline/bad_scan_test.cpp
       DEPS bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib bodybooth_vrml_scene
-           bodybooth_synth nlohmann_json::nlohmann_json)
+           bodybooth_synth bodybooth_processed_sample nlohmann_json::nlohmann_json)
     bodybooth_test(host_export_test
       SOURCES host/export/sample_body.cpp host/export/skin_test.cpp host/export/gltf_test.cpp
               host/export/three_test.cpp
-      DEPS bodybooth_export bodybooth_host_pipeline bodybooth_pipeline bodybooth_calib
+      DEPS bodybooth_export bodybooth_host_pipeline bodybooth_processed_sample
            nlohmann_json::nlohmann_json)
     target_compile_definitions(host_export_test PRIVATE BODYBOOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     bodybooth_test(host_motion_test
@@ -187,6 +193,12 @@ if(BODYBOOTH_BUILD_HOST)
                      ${CMAKE_CURRENT_BINARY_DIR}/cli-blender)
     set_tests_properties(cli.blender_imports_the_models PROPERTIES
                          FIXTURES_REQUIRED "sample_model;sample_animation" TIMEOUT 300)
+    # X_ITE, an X3D browser, loads the sample's model.x3d in Chromium without a complaint.
+    add_test(NAME cli.x_ite_reads_the_x3d
+             COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/clients/x_ite_check.mjs
+                     ${CMAKE_CURRENT_BINARY_DIR}/cli-scan-s1/model.x3d 16)
+    set_tests_properties(cli.x_ite_reads_the_x3d PROPERTIES FIXTURES_REQUIRED sample_model
+                         TIMEOUT 120)
   endif()
 
   add_test(NAME cli.host_help COMMAND bodybooth-host --help)

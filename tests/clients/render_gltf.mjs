@@ -9,11 +9,10 @@
 // --silhouette renders the body flat white on black (for IoU checks); otherwise textured
 // and lit, for pictures (--crop keeps that rectangle of the rendered image). PREFIX_<i>.png is
 // written for the i-th time (0 when none is given).
-import { createServer } from 'node:http';
 import { readFile, writeFile } from 'node:fs/promises';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import puppeteer from 'puppeteer-core';
+import { launch, serve } from './browser.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const args = { time: [], silhouette: false, scale: 1 };
@@ -134,41 +133,15 @@ window.render = async (setup) => {
 window.ready = true;
 </script></body></html>`;
 
-const glb = await readFile(args.glb);
-const threeDir = join(here, 'node_modules', 'three');
-const server = createServer(async (req, res) => {
-  try {
-    if (req.url === '/' || req.url === '/index.html') {
-      res.writeHead(200, { 'content-type': 'text/html' }).end(page_html);
-    } else if (req.url === '/favicon.ico') {
-      res.writeHead(204).end();
-    } else if (req.url === '/model.glb') {
-      res.writeHead(200, { 'content-type': 'model/gltf-binary' }).end(glb);
-    } else if (req.url.startsWith('/three/') && !req.url.includes('..')) {
-      const body = await readFile(join(threeDir, req.url.slice('/three/'.length)));
-      res.writeHead(200, { 'content-type': 'text/javascript' }).end(body);
-    } else {
-      res.writeHead(404).end();
-    }
-  } catch {
-    res.writeHead(404).end();
-  }
-});
-await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-const port = server.address().port;
-
-const browser = await puppeteer.launch({
-  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-  headless: true,
-  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-         '--ignore-gpu-blocklist'],
-});
+const served = await serve({ '/': page_html, '/model.glb': await readFile(args.glb) },
+                           { '/three/': join(here, 'node_modules', 'three') });
+const browser = await launch();
 let failed = false;
 try {
   const page = await browser.newPage();
   page.on('pageerror', (e) => { console.error(`page error: ${e.message}`); failed = true; });
   page.on('console', (m) => { if (m.type() === 'error') console.error(`console: ${m.text()}`); });
-  await page.goto(`http://127.0.0.1:${port}/`);
+  await page.goto(`${served.url}/`);
   await page.waitForFunction('window.ready === true', { timeout: 30000 });
   const results = await page.evaluate(
       (setup) => window.render(setup),
@@ -181,6 +154,6 @@ try {
   }
 } finally {
   await browser.close();
-  server.close();
+  served.close();
 }
 process.exit(failed ? 1 : 0);

@@ -6,10 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
-#include "appliance/pipeline/process_capture.hpp"
-#include "common/scan/scan_dir.hpp"
-#include "host/calib/calibrate.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "tests/support/processed_sample.hpp"
 
 namespace bodybooth::testing {
 namespace {
@@ -22,20 +20,11 @@ SampleBody build() {
   const fs::path root =
       fs::temp_directory_path() / ("bodybooth-sample-body-" + std::to_string(::getpid()));
   fs::remove_all(root);
-  std::vector<scan::StepError> errors;
-  const pipeline::CaptureImages images = pipeline::loadCapture(sample, errors);
-  if (!pipeline::processCapture(images, root / "scan", pipeline::PipelineOptions{}, errors).ok())
-    throw std::runtime_error("the sample's capture did not process");
-  const calib::Cube cube = calib::loadCube(sample / "calib/cube_marks.json");
-  scan::writeFileAtomic(
-      root / "cameras.json",
-      calib::camerasJson(
-          {calib::calibrateFromImage(cube, "front", sample / "images/cube_front.jpg"),
-           calib::calibrateFromImage(cube, "side", sample / "images/cube_side.jpg")}));
-  s.cameras_file = root / "cameras.json";
-  s.cameras = camera::readCameras(s.cameras_file);
+  const ProcessedSample processed = processAndCalibrate(sample, root);
+  s.scan_dir = processed.scan_dir;
+  s.cameras_file = processed.cameras_file;
+  s.cameras = processed.cameras;
   const auto& cameras = s.cameras;
-  s.scan_dir = root / "scan";
   const pipeline::ScanReport report =
       pipeline::reconstructScan(s.scan_dir, cameras, pipeline::ReconstructOptions{});
   if (!report.ok)

@@ -13,11 +13,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "appliance/pipeline/process_capture.hpp"
 #include "common/camera/camera.hpp"
 #include "common/scan/scan_dir.hpp"
-#include "host/calib/calibrate.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "tests/support/processed_sample.hpp"
 #include "tests/support/vrml_scene.hpp"
 
 namespace bodybooth::pipeline {
@@ -52,16 +51,7 @@ class SampleReconstructTest : public ::testing::Test {
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("bodybooth-sample-recon-" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    std::vector<scan::StepError> errors;
-    const CaptureImages images = loadCapture(kSample, errors);
-    const scan::Manifest m = processCapture(images, root_ / "scan", PipelineOptions{}, errors);
-    ASSERT_TRUE(m.ok());
-    const calib::Cube cube = calib::loadCube(kSample / "calib/cube_marks.json");
-    const std::vector<calib::CameraCalibration> cams = {
-        calib::calibrateFromImage(cube, "front", kSample / "images/cube_front.jpg"),
-        calib::calibrateFromImage(cube, "side", kSample / "images/cube_side.jpg")};
-    scan::writeFileAtomic(root_ / "cameras.json", calib::camerasJson(cams));
-    cameras_ = camera::readCameras(root_ / "cameras.json");
+    cameras_ = testing::processAndCalibrate(kSample, root_).cameras;
     report_ = reconstructScan(root_ / "scan", cameras_, ReconstructOptions{});
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }

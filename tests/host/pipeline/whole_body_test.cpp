@@ -12,11 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "appliance/pipeline/process_capture.hpp"
 #include "common/camera/camera.hpp"
-#include "common/scan/scan_dir.hpp"
-#include "host/calib/calibrate.hpp"
 #include "host/pipeline/reconstruct_scan.hpp"
+#include "tests/support/processed_sample.hpp"
 
 namespace bodybooth::pipeline {
 namespace {
@@ -56,17 +54,7 @@ TEST_P(WholeBodyTest, GirthsAgainstTheTapeAndTheModelOnTheFloor) {
       fs::temp_directory_path() /
       ("bodybooth-whole-body-" + std::string(GetParam().name) + "-" + std::to_string(::getpid()));
   fs::remove_all(root);
-  std::vector<scan::StepError> errors;
-  const scan::Manifest manifest =
-      processCapture(loadCapture(sample, errors), root / "scan", PipelineOptions{}, errors);
-  ASSERT_TRUE(manifest.ok());
-  const calib::Cube cube = calib::loadCube(sample / "calib/cube_marks.json");
-  scan::writeFileAtomic(
-      root / "cameras.json",
-      calib::camerasJson(
-          {calib::calibrateFromImage(cube, "front", sample / "images/cube_front.jpg"),
-           calib::calibrateFromImage(cube, "side", sample / "images/cube_side.jpg")}));
-  const auto cameras = camera::readCameras(root / "cameras.json");
+  const auto cameras = testing::processAndCalibrate(sample, root).cameras;
   const ScanReport report = reconstructScan(root / "scan", cameras, ReconstructOptions{});
   ASSERT_TRUE(report.ok) << report.error;
   const auto& m = report.measurements;
