@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
+#include <future>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -259,13 +260,7 @@ ScanReport reconstructScan(const fs::path& dir,
       texture_in.sagittal_mirror = to_h.inverse() * sagittal * to_h;
       texture_in.coronal_mirror = to_h.inverse() * coronal * to_h;
       textures = exporter::textureMeshes(meshes, frame, texture_in, options.texture);
-      for (const auto& t : textures) {
-        const std::string file = "texture_" + t.segment + ".png";
-        writeImage(file, t.image);
-        info.textures[t.segment] = file;
-      }
     }
-    write("model.wrl", exporter::writeVrml(body, meshes, frame, info));
     try {
       report.measurements = recon::measure(body);
     } catch (const recon::ReconError& e) {
@@ -273,12 +268,27 @@ ScanReport reconstructScan(const fs::path& dir,
     }
     const std::string measurements =
         recon::measurementsJson(report.measurements, manifest.scan_id, report.notes);
-    write("measurements.json", measurements);
+    // The skinned body's two files are made on threads of their own while this one writes
+    // the textures, the VRML and the measurements: the booth's wait for its model is the
+    // longest of them, not their sum, on a host with cores to spare.
     const exporter::SkinnedMesh skinned = exporter::buildSkinnedMesh(body, meshes, frame, textures);
-    write("model.glb",
-          exporter::writeGlb(skinned, {manifest.scan_id, "{\"measurements\": " + measurements + "}",
-                                       nullptr, &frame}));
-    write("model.x3d", exporter::writeX3d(skinned, {manifest.scan_id, report.notes}));
+    auto glb = std::async(std::launch::async,
+                          [&, info = exporter::GltfInfo{
+                                  manifest.scan_id, "{\"measurements\": " + measurements + "}",
+                                  nullptr, &frame}] { return exporter::writeGlb(skinned, info); });
+    auto x3d = std::async(std::launch::async,
+                          [&, info = exporter::X3dInfo{manifest.scan_id, report.notes}] {
+                            return exporter::writeX3d(skinned, info);
+                          });
+    for (const auto& t : textures) {
+      const std::string file = "texture_" + t.segment + ".png";
+      writeImage(file, t.image);
+      info.textures[t.segment] = file;
+    }
+    write("model.wrl", exporter::writeVrml(body, meshes, frame, info));
+    write("measurements.json", measurements);
+    write("model.glb", glb.get());
+    write("model.x3d", x3d.get());
     const cv::Mat front_model = exporter::modelSilhouette(meshes, frame, front);
     const cv::Mat side_model = exporter::modelSilhouette(meshes, frame, side);
     report.iou_front = exporter::silhouetteIoU(front_model, input.front.mask, !body.legs.empty());
