@@ -1,8 +1,10 @@
-// model.glb of the bundled sample, read back by the test's own GLB reader and checked by
-// Khronos' glTF-Validator (npm gltf-validator, installed by .ci/install-deps).
+// model.glb of the bundled sample (and of the second person), read back by the test's own GLB
+// reader and checked by Khronos' glTF-Validator (npm gltf-validator, from .ci/install-deps).
 #include "host/export/gltf.hpp"
 
 #include <gtest/gtest.h>
+
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -11,7 +13,9 @@
 #include <numbers>
 #include <sstream>
 
+#include "host/pipeline/reconstruct_scan.hpp"
 #include "tests/host/export/sample_body.hpp"
+#include "tests/support/processed_sample.hpp"
 
 namespace bodybooth::exporter {
 namespace {
@@ -186,6 +190,24 @@ TEST_F(GltfTest, AnAnimationThatDoesNotFitTheBodyIsRefused) {
   anim.rotations = {{"l_elbow", {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()}}};
   EXPECT_THROW(writeGlb(sample().skinned, {"x", "", &anim}), std::invalid_argument);
   EXPECT_THROW(writeGlb(sample().skinned, {"x", "[1, 2]"}), std::invalid_argument);
+}
+
+// A person of another build (the bundled second person: heavier, a third camera's shots
+// beside): the whole body's model.glb passes the validator too, with every joint weighted.
+TEST(SecondPersonGltfTest, TheModelGlbOfAnotherBuildPassesTheKhronosValidator) {
+  const fs::path root =
+      fs::temp_directory_path() / ("bodybooth-second-person-glb-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const auto processed = testing::processAndCalibrate(BODYBOOTH_SECOND_PERSON_DIR, root);
+  const pipeline::ScanReport report =
+      pipeline::reconstructScan(processed.scan_dir, processed.cameras, {});
+  ASSERT_TRUE(report.ok) << report.error;
+  EXPECT_EQ(validatorFindings(processed.scan_dir / "model.glb"), "");
+  const Glb glb(slurp(processed.scan_dir / "model.glb"));
+  EXPECT_EQ(glb.doc["skins"][0]["joints"].size(), 16u);
+  EXPECT_NEAR(glb.doc["scenes"][0]["extras"]["measurements"]["lengths_mm"]["stature"].get<double>(),
+              report.measurements.lengths_mm.at("stature"), 0.1);
+  fs::remove_all(root);
 }
 
 TEST_F(GltfTest, AnUntexturedBodyHasASkinColouredMaterialAndNoImage) {
