@@ -131,8 +131,8 @@ BendFigures bend(const testing::SampleBody& s, const SkinnedMesh& m, const std::
   const Eigen::AngleAxisd turn(std::numbers::pi / 2, axis);
   const Vec3 b_posed = c + turn * (b - c);
   BendFigures f;
-  // Where the patches meet (the legs' share a ring at the joint, the arms' end a slice apart):
-  // each lower-patch vertex there and its nearest upper-patch vertex, at rest and bent.
+  // Where the patches meet (they share a ring at the joint): each lower-patch vertex within
+  // 12 mm of the upper patch and its nearest upper-patch vertex, at rest and bent.
   const auto [u0, u1] = range.at(upper);
   const auto [l0, l1] = range.at(lower);
   for (size_t v = l0; v < l1; ++v) {
@@ -172,8 +172,8 @@ TEST_F(SkinTest, BendingAKneeOrAnElbow90DegreesNeitherTearsNorCollapses) {
               1000 * knee.widest_gap_growth_m, 100 * knee.least_radius_kept);
   std::printf("elbow 90°: gap grew %.1f mm, %.0f %% of the radius kept\n",
               1000 * elbow.widest_gap_growth_m, 100 * elbow.least_radius_kept);
-  // The outside of the bend stretches a little (8 mm over the arms' 12 mm strip); rigid
-  // segments open 4–9 cm.
+  // The outside of the bend stretches a little (8 mm over that 12 mm strip); rigid segments
+  // open 4–9 cm.
   EXPECT_LT(knee.widest_gap_growth_m, 0.010);
   EXPECT_LT(elbow.widest_gap_growth_m, 0.010);
   // At a 90° bend's middle, blending two rotations keeps cos 45° ≈ 71 % of the outside's
