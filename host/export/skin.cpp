@@ -28,15 +28,40 @@ struct Claim {
   }
 };
 
+// A vertex's four largest weights of `w` (one per joint), renormalised. Unused slots: joint
+// 0 (HumanoidRoot, which bears no surface) with no weight, as glTF asks; the weights summed
+// in float come to 1, as its validator checks.
+void fourLargest(const std::vector<double>& w, std::array<uint8_t, 4>& influence,
+                 std::array<float, 4>& weight) {
+  std::array<size_t, 4> top{};
+  std::array<double, 4> tw{};
+  for (size_t q = 0; q < w.size(); ++q) {
+    for (size_t slot = 0; slot < 4; ++slot) {
+      if (w[q] > tw[slot]) {
+        for (size_t s = 3; s > slot; --s) {
+          tw[s] = tw[s - 1];
+          top[s] = top[s - 1];
+        }
+        tw[slot] = w[q];
+        top[slot] = q;
+        break;
+      }
+    }
+  }
+  const double sum = tw[0] + tw[1] + tw[2] + tw[3];
+  for (size_t s = 0; s < 4; ++s) {
+    influence[s] = static_cast<uint8_t>(tw[s] > 0 ? top[s] : 0);
+    weight[s] = static_cast<float>(tw[s] / sum);
+  }
+  weight[0] = 1.0f - (weight[1] + weight[2] + weight[3]);
+}
+
 // Where each patch sits in the atlas, in pixels, inside a border of replicated texels (so
 // that filtering at a patch's edge never reaches its neighbour).
 constexpr int kAtlasBorder = 2;
-struct Placement {
-  cv::Rect rect;  // the texture itself, without the border
-};
 
 cv::Mat packAtlas(const std::vector<SegmentTexture>& textures,
-                  std::map<std::string, Placement>& where) {
+                  std::map<std::string, cv::Rect>& where) {
   if (textures.empty())
     return {};
   std::vector<size_t> order(textures.size());
@@ -61,8 +86,7 @@ cv::Mat packAtlas(const std::vector<SegmentTexture>& textures,
         y += shelf;
         shelf = 0;
       }
-      where[textures[i].segment] = {
-          cv::Rect(x + kAtlasBorder, y + kAtlasBorder, img.cols, img.rows)};
+      where[textures[i].segment] = cv::Rect(x + kAtlasBorder, y + kAtlasBorder, img.cols, img.rows);
       x += w;
       shelf = std::max(shelf, h);
     }
@@ -76,7 +100,7 @@ cv::Mat packAtlas(const std::vector<SegmentTexture>& textures,
   height = pot;
   cv::Mat atlas(height, width, CV_8UC3, cv::Scalar::all(0));
   for (const SegmentTexture& t : textures) {
-    const cv::Rect r = where.at(t.segment).rect;
+    const cv::Rect r = where.at(t.segment);
     cv::Mat bordered;
     cv::copyMakeBorder(t.image, bordered, kAtlasBorder, kAtlasBorder, kAtlasBorder, kAtlasBorder,
                        cv::BORDER_REPLICATE);
@@ -121,16 +145,7 @@ void weldSeams(SkinnedMesh& mesh) {
     }
     std::array<uint8_t, 4> influence{};
     std::array<float, 4> weight{};
-    std::vector<size_t> order(w.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::partial_sort(order.begin(), order.begin() + 4, order.end(),
-                      [&](size_t a, size_t b) { return w[a] > w[b]; });
-    const double sum = w[order[0]] + w[order[1]] + w[order[2]] + w[order[3]];
-    for (size_t s = 0; s < 4; ++s) {
-      influence[s] = static_cast<uint8_t>(w[order[s]] > 0 ? order[s] : 0);
-      weight[s] = static_cast<float>(w[order[s]] / sum);
-    }
-    weight[0] = 1.0f - (weight[1] + weight[2] + weight[3]);
+    fourLargest(w, influence, weight);
     const Vec3 unit = n.norm() > 1e-12 ? Vec3(n.normalized()) : mesh.normals[same[0]];
     for (size_t v : same) {
       mesh.normals[v] = unit;
@@ -224,7 +239,7 @@ SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& m
     claim.gate = 1.25 * std::max(*std::max_element(radii.begin(), radii.end()), 0.01);
   }
 
-  std::map<std::string, Placement> placed;
+  std::map<std::string, cv::Rect> placed;  // each texture in the atlas, without its border
   out.atlas = packAtlas(textures, placed);
   for (const SegmentTexture& t : textures) {
     if (!by_segment.contains(t.segment))
@@ -262,39 +277,15 @@ SkinnedMesh buildSkinnedMesh(const recon::Body& body, const std::vector<Mesh>& m
         passed += alone;
       }
       w[static_cast<size_t>(j)] += mass * (1 - passed);
-      // The four largest, renormalised.
-      std::array<int, 4> top{};
-      std::array<double, 4> tw{};
-      for (int q = 0; q < n_joints; ++q) {
-        const double x = w[static_cast<size_t>(q)];
-        for (size_t slot = 0; slot < 4; ++slot) {
-          if (x > tw[slot]) {
-            for (size_t s = 3; s > slot; --s) {
-              tw[s] = tw[s - 1];
-              top[s] = top[s - 1];
-            }
-            tw[slot] = x;
-            top[slot] = q;
-            break;
-          }
-        }
-      }
-      const double sum = tw[0] + tw[1] + tw[2] + tw[3];
       std::array<uint8_t, 4> influence{};
       std::array<float, 4> weight{};
-      // Unused slots: joint 0 (HumanoidRoot, which bears no surface) with no weight, as glTF
-      // asks; the weights summed in float come to 1 as its validator checks.
-      for (size_t s = 0; s < 4; ++s) {
-        influence[s] = static_cast<uint8_t>(tw[s] > 0 ? top[s] : 0);
-        weight[s] = static_cast<float>(tw[s] / sum);
-      }
-      weight[0] = 1.0f - (weight[1] + weight[2] + weight[3]);
+      fourLargest(w, influence, weight);
       out.influence.push_back(influence);
       out.weight.push_back(weight);
       out.vertices.push_back(p);
       out.normals.push_back(m.normals[v]);
       if (place != placed.end()) {
-        const cv::Rect& r = place->second.rect;
+        const cv::Rect& r = place->second;
         const Vec2& uv = m.uv[v];
         out.uv.emplace_back((r.x + uv.x() * r.width) / out.atlas.cols,
                             (r.y + (1 - uv.y()) * r.height) / out.atlas.rows);

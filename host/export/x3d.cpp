@@ -122,8 +122,8 @@ std::string writeX3d(const SkinnedMesh& mesh, const X3dInfo& info) {
     const std::string in(static_cast<size_t>(2 * depth), ' ');
     out += in + "<HAnimJoint " + (root ? "containerField=\"skeleton\" " : "") + "DEF=\"hanim_" +
            joint.name + "\" name=\"" + joint.name + "\" center=\"";
-    appendVectors(out, std::vector<Vec3>{joint.centre}, 3, 5);
-    out += '"';
+    out += text::fixed(joint.centre.x()) + ' ' + text::fixed(joint.centre.y()) + ' ' +
+           text::fixed(joint.centre.z()) + '"';
     if (!skin[j].empty()) {
       out += " skinCoordIndex=\"";
       for (size_t k = 0; k < skin[j].size(); ++k) {

@@ -272,13 +272,15 @@ ScanReport reconstructScan(const fs::path& dir,
     // the textures, the VRML and the measurements: the booth's wait for its model is the
     // longest of them, not their sum, on a host with cores to spare.
     const exporter::SkinnedMesh skinned = exporter::buildSkinnedMesh(body, meshes, frame, textures);
-    auto glb = std::async(std::launch::async,
-                          [&, info = exporter::GltfInfo{
-                                  manifest.scan_id, "{\"measurements\": " + measurements + "}",
-                                  nullptr, &frame}] { return exporter::writeGlb(skinned, info); });
+    auto glb = std::async(
+        std::launch::async,
+        [&, glb_info = exporter::GltfInfo{
+                manifest.scan_id, "{\"measurements\": " + measurements + "}", nullptr, &frame}] {
+          return exporter::writeGlb(skinned, glb_info);
+        });
     auto x3d = std::async(std::launch::async,
-                          [&, info = exporter::X3dInfo{manifest.scan_id, report.notes}] {
-                            return exporter::writeX3d(skinned, info);
+                          [&, x3d_info = exporter::X3dInfo{manifest.scan_id, report.notes}] {
+                            return exporter::writeX3d(skinned, x3d_info);
                           });
     for (const auto& t : textures) {
       const std::string file = "texture_" + t.segment + ".png";

@@ -255,7 +255,6 @@ Body reconstructBody(const BodyInput& in, const Camera& front, const Camera& sid
                              : std::max(hips_z, centreOf(body.torso.back()).z());
     while (body.torso.size() > 2 && centreOf(body.torso.back()).z() < top_z)
       body.torso.pop_back();
-
     // About one front-view pixel per slice at the legs, as the torso's rows.
     const double step_m =
         options.row_step_px * front.depth(body.joints.at("l_hip")) / front.k(0, 0);

@@ -115,27 +115,13 @@ void BM_MeshesAndVrml(benchmark::State& state) {
 }
 BENCHMARK(BM_MeshesAndVrml)->Unit(benchmark::kMillisecond);
 
-void BM_Texture(benchmark::State& state) {
-  const Sample& s = sample();
-  const recon::Body body =
-      recon::reconstructBody(s.input, s.cameras.at("front"), s.cameras.at("side"), {});
-  const auto frame = exporter::humanoidFrame(body);
-  const auto meshes = exporter::buildMeshes(body, frame);
-  exporter::TextureInput in = s.texture;
-  for (const char* arm : {"l", "r"}) {
-    in.arms_side_pose[arm] = Eigen::Affine3d::Identity();
-    in.arm_mirror[arm] = Eigen::Affine3d::Identity();
-  }
-  for (auto _ : state)
-    benchmark::DoNotOptimize(exporter::textureMeshes(meshes, frame, in, {}));
-}
-BENCHMARK(BM_Texture)->Unit(benchmark::kMillisecond);
-
-// The skinned body (weights, atlas) and its two files, textured, from the meshes and textures.
+// The sample's body, its meshes, the texture input (the arms' poses left as they are) and the
+// textures: what the texture and skinning stages start from.
 struct Skinnable {
   recon::Body body;
   exporter::HumanoidFrame frame;
   std::vector<exporter::Mesh> meshes;
+  exporter::TextureInput texture;
   std::vector<exporter::SegmentTexture> textures;
 };
 const Skinnable& skinnable() {
@@ -145,16 +131,23 @@ const Skinnable& skinnable() {
     out.body = recon::reconstructBody(s.input, s.cameras.at("front"), s.cameras.at("side"), {});
     out.frame = exporter::humanoidFrame(out.body);
     out.meshes = exporter::buildMeshes(out.body, out.frame);
-    exporter::TextureInput in = s.texture;
+    out.texture = s.texture;
     for (const char* arm : {"l", "r"}) {
-      in.arms_side_pose[arm] = Eigen::Affine3d::Identity();
-      in.arm_mirror[arm] = Eigen::Affine3d::Identity();
+      out.texture.arms_side_pose[arm] = Eigen::Affine3d::Identity();
+      out.texture.arm_mirror[arm] = Eigen::Affine3d::Identity();
     }
-    out.textures = exporter::textureMeshes(out.meshes, out.frame, in, {});
+    out.textures = exporter::textureMeshes(out.meshes, out.frame, out.texture, {});
     return out;
   }();
   return k;
 }
+
+void BM_Texture(benchmark::State& state) {
+  const Skinnable& k = skinnable();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(exporter::textureMeshes(k.meshes, k.frame, k.texture, {}));
+}
+BENCHMARK(BM_Texture)->Unit(benchmark::kMillisecond);
 
 void BM_SkinAndGlb(benchmark::State& state) {
   const Skinnable& k = skinnable();
