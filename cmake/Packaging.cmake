@@ -4,6 +4,7 @@
 # user and its data directory). Library dependencies come from dpkg-shlibdeps.
 #   cmake --preset release && cmake --build --preset release && (cd build/release && cpack)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service
+              ${PROJECT_SOURCE_DIR}/systemd/bodybooth-screen.service
         DESTINATION lib/systemd/system COMPONENT appliance)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.yaml
         DESTINATION /etc/bodybooth COMPONENT appliance)

@@ -131,5 +131,13 @@ prompts:
   joint: ""
   arms_side: ""
 
+# The subject's screen: a page served on the board's loopback only (http://127.0.0.1:7080/)
+# that shows the person in the booth each pose (drawn), the countdown, why a pose is taken
+# again, and how the scan went; systemd/bodybooth-screen.service shows it full-screen on the
+# booth's display. Remove the section on a booth without a display.
+screen:
+  listen: 127.0.0.1
+  port: 7080
+
 # 0 = serve until stopped. A positive count stops after that many scans (demos, tests).
 exit_after_scans: 0

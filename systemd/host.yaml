@@ -61,3 +61,13 @@ retention:
 # to retry_max_ms (also across restarts); booths are told to come back after the same waits.
 retry_first_ms: 5000
 retry_max_ms: 600000
+
+# The operator's web console (docs/console.md, docs/operators-guide.md): HTTPS with the
+# host's certificate above, on this address and port. Add users with
+# `bodybooth-host users add NAME --role viewer|operator|admin` (the password on stdin); they
+# are kept, hashed, in `users` (default: <store_dir>/users). A session ends after
+# session_idle_ms without a request. Remove the section to run without a console.
+web:
+  listen: 0.0.0.0
+  port: 7443
+  session_idle_ms: 1800000

@@ -51,12 +51,15 @@ target_compile_definitions(appliance_booth_test PRIVATE
 bodybooth_test(common_seal_test SOURCES common/seal_test.cpp DEPS bodybooth_seal)
 target_compile_definitions(common_seal_test PRIVATE
   BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
+bodybooth_test(appliance_screen_test SOURCES appliance/screen/screen_test.cpp
+               DEPS bodybooth_screen)
 bodybooth_test(appliance_daemon_test
                SOURCES appliance/daemon/config_test.cpp appliance/daemon/tracking_test.cpp
-                       appliance/daemon/prompter_test.cpp
-               DEPS bodybooth_daemon)
+                       appliance/daemon/prompter_test.cpp appliance/daemon/tuning_test.cpp
+               DEPS bodybooth_daemon nlohmann_json::nlohmann_json)
 target_compile_definitions(appliance_daemon_test PRIVATE
-  BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
+  BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd"
+  BODYBOOTH_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/tests/data/booth-s1")
 
 # The command-line contract, run as a user would. Commands name their targets, so that a
 # cross build runs them through its emulator.
@@ -95,6 +98,17 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
                    ${PROJECT_SOURCE_DIR}/systemd/bodyboothd.service $<TARGET_FILE:bodyboothd>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd)
+  add_test(NAME cli.systemd_verify_screen
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
+                   ${PROJECT_SOURCE_DIR}/systemd/bodybooth-screen.service $<TARGET_FILE:bodyboothd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd-screen)
+  # The subject's screen in Chromium, following a scripted scan of a real bodyboothd.
+  add_test(NAME browser.subject_screen_walks_through_a_scan
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/screen_browser.sh $<TARGET_FILE:bodyboothd>
+                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
+                   ${PROJECT_SOURCE_DIR}/appliance/screen/assets
+                   ${CMAKE_CURRENT_SOURCE_DIR}/clients ${CMAKE_CURRENT_BINARY_DIR}/browser-screen)
+  set_tests_properties(browser.subject_screen_walks_through_a_scan PROPERTIES TIMEOUT 300)
 endif()
 
 # The host's libraries, programs and their tests (-DBODYBOOTH_BUILD_HOST=OFF leaves them out).
@@ -144,6 +158,11 @@ if(BODYBOOTH_BUILD_HOST)
     target_compile_definitions(host_server_test PRIVATE
       BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs"
       BODYBOOTH_SYSTEMD_DIR="${PROJECT_SOURCE_DIR}/systemd")
+    bodybooth_test(host_web_test
+      SOURCES host/web/password_test.cpp host/web/console_test.cpp
+      DEPS bodybooth_web bodybooth_scan)
+    target_compile_definitions(host_web_test PRIVATE
+      BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
     bodybooth_test(host_store_fault_test
       SOURCES host/server/store_fault_test.cpp
       DEPS bodybooth_server bodybooth_uplink bodybooth_pipeline bodybooth_calib)
@@ -156,6 +175,21 @@ if(BODYBOOTH_BUILD_HOST)
                      ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
                      ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-e2e)
     set_tests_properties(cli.booth_end_to_end PROPERTIES TIMEOUT 600)
+    # The operator's console in Chromium against real serve and bodyboothd processes.
+    foreach(part scans tuning)
+      set(name browser.console_${part})
+      if(part STREQUAL scans)
+        set(name browser.console_scans_and_erasure)
+      endif()
+      add_test(NAME ${name}
+               COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/console_browser.sh
+                       $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>
+                       ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
+                       ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${PROJECT_BINARY_DIR}/web
+                       ${CMAKE_CURRENT_SOURCE_DIR}/clients
+                       ${CMAKE_CURRENT_BINARY_DIR}/browser-console-${part} ${part})
+      set_tests_properties(${name} PROPERTIES TIMEOUT 400)
+    endforeach()
     add_test(NAME cli.link_faults
              COMMAND env STORE_FAULTS=1 WORKERS=1 ${CMAKE_CURRENT_SOURCE_DIR}/cli/link_faults.sh
                      $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>

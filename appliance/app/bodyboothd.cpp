@@ -4,6 +4,7 @@
 // scan); reloads its configuration on SIGHUP and stops on SIGTERM; talks to systemd
 // (Type=notify, watchdog).
 #include <systemd/sd-daemon.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -13,6 +14,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "appliance/booth/fakes.hpp"
@@ -22,7 +24,9 @@
 #include "appliance/daemon/lines.hpp"
 #include "appliance/daemon/parameters.hpp"
 #include "appliance/daemon/tracking.hpp"
+#include "appliance/daemon/tuning.hpp"
 #include "appliance/gpio/gpiod_lines.hpp"
+#include "appliance/screen/screen.hpp"
 #include "appliance/uplink/uplink.hpp"
 #include "appliance/vision/segmentation.hpp"
 #include "common/log/log.hpp"
@@ -31,10 +35,13 @@
 namespace {
 using namespace bodybooth;
 namespace v1 = wire::v1;
+namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 // The exit status when a camera stopped under libcamera (systemd restarts the daemon).
 constexpr int kExitCameraStuck = 75;
+// How long the subject's screen shows how a scan went before it welcomes the next person.
+constexpr auto kResultShown = std::chrono::seconds(30);
 
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_reload{false};
@@ -87,9 +94,13 @@ struct Booth {
   std::unique_ptr<booth::Cameras> cameras;
   std::unique_ptr<booth::Lines> lines;
   std::unique_ptr<daemon::CommandPrompter> prompter;
+  std::unique_ptr<daemon::ObservedLines> observed;  // `lines` as the session drives them
   std::unique_ptr<booth::ScanSession> session;
   std::unique_ptr<uplink::Uplink> link;
-  std::string hardware_error;  // why there is no session ("" when there is one)
+  std::function<void(booth::LedPattern)> leds_changed;  // set once by the daemon
+  std::unique_ptr<daemon::ObservedPrompter> observed_prompter;
+  daemon::ObservedPrompter::Shown shown;  // set once by the daemon
+  std::string hardware_error;             // why there is no session ("" when there is one)
 
   // Applies a configuration. The link and the hardware are kept while their settings stay
   // the same (a device is held by one owner at a time); a replay starts its script again;
@@ -141,10 +152,15 @@ struct Booth {
       hardware_error = e.what();
       if (lines)
         lines->setLeds(booth::LedPattern::Error);
+      if (leds_changed)
+        leds_changed(booth::LedPattern::Error);
       return;
     }
     prompter = std::make_unique<daemon::CommandPrompter>(config.prompts);
-    session = std::make_unique<booth::ScanSession>(*cameras, *lines, *prompter, config.session);
+    observed = std::make_unique<daemon::ObservedLines>(*lines, leds_changed);
+    observed_prompter = std::make_unique<daemon::ObservedPrompter>(*prompter, shown);
+    session = std::make_unique<booth::ScanSession>(*cameras, *observed, *observed_prompter,
+                                                   config.session);
   }
 };
 
@@ -164,7 +180,25 @@ const char* outcomeName(booth::Outcome o) {
 
 class Daemon {
  public:
-  explicit Daemon(std::filesystem::path config_path) : config_path_(std::move(config_path)) {}
+  explicit Daemon(std::filesystem::path config_path) : config_path_(std::move(config_path)) {
+    b_.leds_changed = [this](booth::LedPattern p) {
+      leds_ = p;
+      publish(state_);
+    };
+    b_.shown = [this](const std::string& phase, const std::string& step,
+                      const std::string& reason) {
+      if (phase == "pose") {
+        if (state_ != "scanning")
+          publish("scanning");  // a press started it
+        show({{"phase", "pose"},
+              {"step", step},
+              {"reason", reason},
+              {"countdown_ms", b_.config.session.countdown.count()}});
+      } else {
+        show({{"phase", phase}, {"step", step}});
+      }
+    };
+  }
 
   int run() {
     struct sigaction sa {};
@@ -191,6 +225,16 @@ class Daemon {
     } catch (const std::exception& e) {
       BB_LOG(booth, Error) << "spool " << b_.config.session.spool_dir.string() << ": " << e.what();
     }
+    if (b_.config.screen.enabled) {
+      try {
+        screen_ = std::make_unique<screen::ScreenServer>(b_.config.screen);
+        std::cout << "screen on http://" << b_.config.screen.listen_address << ":"
+                  << screen_->port() << "/" << std::endl;
+      } catch (const std::exception& e) {
+        std::cerr << "bodyboothd: " << e.what() << "\n";
+        return 1;
+      }
+    }
     uint64_t watchdog_us = 0;
     const bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
     refreshPlates();
@@ -210,6 +254,7 @@ class Daemon {
         scan_requested |= apply(*p);
       }
       g_interrupt = false;
+      tickScreen();
       // Short idle waits keep requests and the watchdog served; button edges queue meanwhile.
       booth::Millis idle = booth::Millis(250);
       if (watchdog)
@@ -330,6 +375,28 @@ class Daemon {
       } catch (const std::exception& e) {
         r.set_message(e.what());
       }
+    } else if (q.has_preview()) {
+      try {
+        // Validated as a parameter would be, then previewed; the running one stays.
+        const std::string text =
+            q.preview().key().empty()
+                ? b_.yaml
+                : daemon::setParameter(b_.yaml, q.preview().key(), q.preview().value());
+        const daemon::DaemonConfig next =
+            daemon::parseConfig(text, "parameter " + q.preview().key());
+        // In memory (tmpfs) where there is one: the person's images never reach the disk
+        // in the clear.
+        const fs::path shm = "/dev/shm";
+        const fs::path work = (fs::is_directory(shm) ? shm : fs::temp_directory_path()) /
+                              ("bodyboothd-preview-" + std::to_string(::getpid()));
+        *r.mutable_preview() = daemon::previewCapture(last_capture_, next.session.pipeline, work);
+        r.set_ok(true);
+        r.set_message(q.preview().key().empty()
+                          ? "the running configuration"
+                          : q.preview().key() + " = " + q.preview().value() + " (not applied)");
+      } catch (const std::exception& e) {
+        r.set_message(e.what());
+      }
     } else if (q.has_refresh_background()) {
       if (b_.config.camera_backend == "replay")
         b_.build(b_.config, b_.yaml, handler());  // the replay starts from its plates
@@ -390,6 +457,11 @@ class Daemon {
 
   void report(const booth::SessionResult& r) {
     ++scans_;
+    if (b_.session) {
+      pipeline::CaptureImages c = b_.session->lastCapture();
+      if (!c.views.empty())
+        last_capture_ = std::move(c);
+    }
     last_outcome_ = outcomeName(r.outcome);
     last_error_ = r.error;
     BB_LOG(booth, Info) << "scan " << scans_ << ": " << last_outcome_
@@ -401,6 +473,13 @@ class Daemon {
     if (b_.link)
       b_.link->wake();
     publish("idle");
+    if (r.outcome == booth::Outcome::Spooled)
+      show(b_.link ? nlohmann::json{{"phase", "sending"}}
+                   : nlohmann::json{{"phase", "done"}, {"message", "Your scan is saved."}});
+    else if (r.outcome == booth::Outcome::Failed)
+      show({{"phase", "failed"}, {"message", r.error}});
+    else
+      show({{"phase", "idle"}});
     for (auto& pending : pending_scans_) {
       v1::Reply rep;
       rep.set_request_id(pending.request.request_id());
@@ -508,7 +587,29 @@ class Daemon {
     return true;
   }
 
+  // The subject's screen, when there is one: what to do now, or how the scan went.
+  void show(const nlohmann::json& state) {
+    screen_phase_ = state.value("phase", "");
+    screen_since_ = Clock::now();
+    if (screen_)
+      screen_->show(state.dump());
+  }
+  // A scan on its way is shown done once the host has it; a result goes back to the
+  // welcome after a while.
+  void tickScreen() {
+    if (!screen_)
+      return;
+    if (screen_phase_ == "sending" && uplink::spooledPackages(b_.config.session.spool_dir).empty())
+      show({{"phase", "done"},
+            {"message", "Your scan has reached the host: your 3D model is being made."}});
+    else if ((screen_phase_ == "done" || screen_phase_ == "failed") &&
+             Clock::now() - screen_since_ > kResultShown)
+      show({{"phase", "idle"}});
+  }
+
+  // The status the host's requests are answered with; pushed to the host when it changed.
   void publish(const std::string& state) {
+    state_ = state;
     v1::Status s;
     s.set_booth_id(b_.config.appliance_id);
     s.set_state(state);
@@ -518,7 +619,33 @@ class Daemon {
     s.set_last_outcome(last_outcome_);
     s.set_last_error(last_error_);
     s.set_config_yaml(b_.yaml);
+    const pipeline::PipelineOptions& o = b_.config.session.pipeline;
+    auto& vision = *s.mutable_vision();
+    for (const auto& [key, value] : std::initializer_list<std::pair<const char*, double>>{
+             {"segmentation.chroma_threshold", o.segmentation.chroma_threshold},
+             {"segmentation.alpha_low", o.segmentation.alpha_low},
+             {"segmentation.alpha_high", o.segmentation.alpha_high},
+             {"segmentation.coverage", o.segmentation.coverage},
+             {"silhouette.open_px", o.silhouette.open_px},
+             {"silhouette.close_px", o.silhouette.close_px},
+             {"joints.contour_t_arm", o.joints.contour_t_arm},
+             {"joints.contour_t_d", o.joints.contour_t_d},
+             {"joints.contour_t_angle_deg", o.joints.contour_t_angle_deg},
+             {"joints.skeleton_t_arm", o.joints.skeleton_t_arm},
+             {"joints.skeleton_t_d", o.joints.skeleton_t_d},
+             {"joints.skeleton_t_angle_deg", o.joints.skeleton_t_angle_deg}})
+      vision[key] = value;
+    s.set_leds(daemon::ledName(leds_));
     requests_.publish(s);
+    if (b_.link) {
+      s.clear_config_yaml();  // asked for when wanted: the pushes stay small
+      std::string bytes = s.SerializeAsString();
+      if (bytes != pushed_ || b_.link.get() != pushed_to_) {
+        pushed_ = std::move(bytes);
+        pushed_to_ = b_.link.get();
+        b_.link->setStatus(std::move(s));
+      }
+    }
   }
 
   std::filesystem::path config_path_;
@@ -532,6 +659,16 @@ class Daemon {
   int scans_ = 0;
   std::string last_outcome_ = "none";
   std::string last_error_;
+  std::string state_ = "idle";
+  std::unique_ptr<screen::ScreenServer> screen_;
+  std::string screen_phase_ = "idle";
+  Clock::time_point screen_since_{};
+  booth::LedPattern leds_ = booth::LedPattern::Off;
+  std::string pushed_;                         // the last status pushed to the host, serialised
+  const uplink::Uplink* pushed_to_ = nullptr;  // … to this link (a new one is told afresh)
+  // The latest scan's plates and views, for the host's tuning previews (memory only, until
+  // the next scan or a restart).
+  pipeline::CaptureImages last_capture_;
 };
 
 }  // namespace

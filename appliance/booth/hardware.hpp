@@ -66,6 +66,9 @@ class Prompter {
  public:
   virtual ~Prompter() = default;
   virtual void prompt(const std::string& step, const std::string& reason) = 0;
+  // What the booth does meanwhile, for a screen: "capturing" (the countdown is over),
+  // "processing" (every view is taken). Nothing by default.
+  virtual void working(const std::string& /*what*/) {}
 };
 
 // Debounces raw button edges: an edge counts once the line has held its new level for

@@ -174,6 +174,7 @@ bool ScanSession::captureStep(ViewId step, const std::string& why, SessionResult
       return false;
     }
     lines_.setLeds(LedPattern::Busy);
+    prompter_.working("capturing");
     cameras_.arm(v.front, v.side);
     lines_.pulseTriggers(config_.trigger_pulse);
     const Cameras::Pair pair = cameras_.collect(config_.capture_timeout);
@@ -307,6 +308,7 @@ SessionResult ScanSession::runScan(SessionResult result) {
       scan::writeJpeg(work / "raw" / pipeline::captureImagePath("", view).filename(), image);
     }
     lines_.setLeds(LedPattern::Busy);
+    prompter_.working("processing");
     // Camera frames: full-resolution colour (RGB888), none chroma-subsampled.
     pipeline::CaptureImages capture{plate_front_, plate_side_, views_, {}};
     manifest = pipeline::processCapture(capture, work, config_.pipeline);

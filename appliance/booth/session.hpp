@@ -64,6 +64,9 @@ class ScanSession {
   // Call while the booth is empty (idle refresh). False, with the reason, on failure.
   bool refreshPlates(std::string& error);
   bool hasPlates() const { return !plate_front_.empty() && !plate_side_.empty(); }
+  // The plates and the views of the latest scan (what is there of it), for the tuning
+  // preview; the images are shared, not copied.
+  pipeline::CaptureImages lastCapture() const { return {plate_front_, plate_side_, views_, {}}; }
 
   // Idle: waits up to `idle` for a short press (returns NoPress on timeout, so the caller
   // can refresh the plates), then runs the whole scan.

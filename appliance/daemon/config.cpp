@@ -218,6 +218,23 @@ DaemonConfig parseConfig(const std::string& text, const std::string& origin) {
     });
     readVision(root, c);
     root.get("keep_colour", c.session.pipeline.keep_colour);
+    root.section("screen", [&](config::Section& s) {
+      c.screen.enabled = true;
+      s.get("listen", c.screen.listen_address);
+      s.port("port", c.screen.port, true);
+      std::string path;
+      s.get("port_file", path);
+      c.screen.port_file = path;
+      path.clear();
+      s.get("assets", path);
+      c.screen.assets = path;
+      boost::system::error_code ec;
+      const auto address = boost::asio::ip::make_address(c.screen.listen_address, ec);
+      if (ec || !address.is_loopback())
+        s.fail("listen", "listen \"" + c.screen.listen_address +
+                             "\" is not a loopback address (the screen is for the booth's own "
+                             "display: 127.0.0.1 or ::1)");
+    });
     sub("uplink", readUplink);
   });
   try {

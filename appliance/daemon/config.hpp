@@ -11,6 +11,7 @@
 #include "appliance/booth/session.hpp"
 #include "appliance/camera/libcamera_cameras.hpp"
 #include "appliance/gpio/gpiod_lines.hpp"
+#include "appliance/screen/screen.hpp"
 #include "appliance/uplink/uplink.hpp"
 #include "common/config/yaml_reader.hpp"
 
@@ -32,6 +33,7 @@ struct DaemonConfig {
   booth::Millis drain{30000};  // exit_after_scans: how long to wait for the uplink to deliver
   int exit_after_scans = 0;    // 0 = serve until stopped (tests and demos set it)
   booth::SessionConfig session;
+  screen::ScreenConfig screen;  // the subject's screen (`screen:`)
 };
 
 // Parses and validates; `origin` (the path) starts every error message.

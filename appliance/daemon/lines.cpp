@@ -90,4 +90,20 @@ void CommandPrompter::prompt(const std::string& step, const std::string& reason)
   }
 }
 
+const char* ledName(booth::LedPattern pattern) {
+  switch (pattern) {
+    case booth::LedPattern::Off:
+      return "off";
+    case booth::LedPattern::Ready:
+      return "ready";
+    case booth::LedPattern::Busy:
+      return "busy";
+    case booth::LedPattern::Prompt:
+      return "prompt";
+    case booth::LedPattern::Error:
+      return "error";
+  }
+  return "?";
+}
+
 }  // namespace bodybooth::daemon

@@ -9,6 +9,7 @@
 #include <boost/asio/use_awaitable.hpp>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <random>
 
 #include "common/link/connection.hpp"
@@ -87,6 +88,7 @@ struct Uplink::Impl {
   std::shared_ptr<link::Connection> conn;
   asio::ip::tcp::socket* connecting = nullptr;  // closed by stop() while connecting
   bool welcomed = false;
+  std::optional<v1::Status> status;  // the latest setStatus(), io thread only
   std::string acked, rejected, reject_reason, deferred;
   std::chrono::milliseconds defer_wait{0};  // the host's retry_after_ms of the last deferral
   // The wait before a package is sent again after the host deferred it or the link was lost
@@ -186,6 +188,11 @@ void Uplink::Impl::onFrame(v1::Frame& frame) {
       ++stats.connections;
       BB_LOG(uplink, Info) << "connected to host " << frame.welcome().host_id() << " ("
                            << frame.welcome().software() << ")";
+      if (status) {
+        v1::Frame f;
+        *f.mutable_booth_status() = *status;
+        conn->send(f);
+      }
       break;
     }
     case v1::Frame::kAck:
@@ -382,6 +389,17 @@ void Uplink::stop() {
 
 void Uplink::wake() {
   asio::post(impl_->io, [this] { impl_->wake_sender.cancel(); });
+}
+
+void Uplink::setStatus(v1::Status status) {
+  asio::post(impl_->io, [this, s = std::move(status)] {
+    impl_->status = s;
+    if (impl_->conn && impl_->welcomed) {
+      v1::Frame f;
+      *f.mutable_booth_status() = s;
+      impl_->conn->send(f);
+    }
+  });
 }
 
 UplinkStats Uplink::stats() const {

@@ -72,6 +72,9 @@ class Uplink {
   void start();  // the uplink's own thread
   void stop();   // waits for the thread; the spool keeps what was not acknowledged
   void wake();   // a package was spooled: send it now rather than at the next poll
+  // The booth's status as the host should see it: sent now when connected, and again after
+  // every reconnection (the host's console shows it live). Thread-safe.
+  void setStatus(wire::v1::Status status);
   UplinkStats stats() const;
 
  private:

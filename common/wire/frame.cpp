@@ -93,6 +93,8 @@ std::string_view kindOf(const v1::Frame& frame) {
       return "control reply";
     case v1::Frame::kTrackedFrame:
       return "tracked frame";
+    case v1::Frame::kBoothStatus:
+      return "booth status";
     case v1::Frame::BODY_NOT_SET:
       break;
   }

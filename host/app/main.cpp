@@ -26,6 +26,7 @@
 #include "host/pipeline/reconstruct_scan.hpp"
 #include "host/server/control.hpp"
 #include "host/server/server.hpp"
+#include "host/web/users.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -251,6 +252,8 @@ int serveBooths(const fs::path& config_path) {
   });
   std::printf("serving booths on %s:%u, scan store %s\n", config.listen_address.c_str(), srv.port(),
               fs::absolute(config.store_dir).string().c_str());
+  if (config.web.enabled)
+    std::printf("console on https://%s:%u/\n", config.web.listen_address.c_str(), srv.webPort());
   std::fflush(stdout);
   sd_notifyf(0, "READY=1\nSTATUS=serving on port %u", srv.port());
   srv.run();
@@ -262,6 +265,41 @@ int serveBooths(const fs::path& config_path) {
 }
 
 }  // namespace
+
+// `users add NAME --role R` (the password on stdin: one line, or all of a pipe), `users
+// remove NAME`, `users list`, on the users file host.yaml names.
+int usersCommand(const fs::path& config_path, const std::string& action, const std::string& name,
+                 const std::string& role_name) {
+  const server::ServerConfig config = server::loadServerConfig(config_path);
+  const fs::path file = config.web.users.empty() ? config.store_dir / "users" : config.web.users;
+  if (action == "list") {
+    for (const auto& [user, u] : web::readUsers(file))
+      std::printf("%-24s %s\n", user.c_str(), web::roleName(u.role));
+    return 0;
+  }
+  if (name.empty())
+    throw std::runtime_error("users " + action + ": give the user's name");
+  if (action == "remove") {
+    if (!web::removeUser(file, name))
+      throw std::runtime_error("users remove: no user " + name + " in " + file.string());
+    std::printf("user %s removed from %s\n", name.c_str(), file.string().c_str());
+    return 0;
+  }
+  const auto role = web::parseRole(role_name);
+  if (!role)
+    throw std::runtime_error("users add: --role must be viewer, operator or admin, not \"" +
+                             role_name + "\"");
+  if (isatty(STDIN_FILENO))
+    std::fprintf(stderr, "password for %s: ", name.c_str());
+  std::string password;
+  std::getline(std::cin, password);
+  if (!password.empty() && password.back() == '\r')
+    password.pop_back();
+  web::addUser(file, name, *role, password);
+  std::printf("user %s (%s) written to %s\n", name.c_str(), web::roleName(*role),
+              file.string().c_str());
+  return 0;
+}
 
 int main(int argc, char** argv) {
   sys::retainFreedMemory();
@@ -328,6 +366,19 @@ int main(int argc, char** argv) {
   serve->add_option("--config", serve_config, "configuration file (commented YAML)")
       ->capture_default_str();
 
+  CLI::App* users = app.add_subcommand(
+      "users",
+      "the web console's users: add NAME --role viewer|operator|admin (the password on stdin), "
+      "remove NAME, list");
+  std::string users_action, user_name, user_role;
+  users->add_option("action", users_action, "add, remove or list")
+      ->required()
+      ->check(CLI::IsMember({"add", "remove", "list"}));
+  users->add_option("name", user_name, "the user's name");
+  users->add_option("--role", user_role, "add: viewer, operator or admin");
+  users->add_option("--config", serve_config, "the server's configuration (its web.users file)")
+      ->capture_default_str();
+
   fs::path control_socket = "/run/bodybooth/host.sock";
   CLI::App* booths = app.add_subcommand("booths", "list the booths connected to the host server");
   CLI::App* scans_cmd = app.add_subcommand(
@@ -362,6 +413,8 @@ int main(int argc, char** argv) {
   try {
     if (*serve)
       return serveBooths(serve_config);
+    if (*users)
+      return usersCommand(serve_config, users_action, user_name, user_role);
     if (*booths || *scans_cmd || *booth) {
       if (scans_action == "erase" && erase_id.empty())
         throw std::runtime_error("scans erase: give the scan id");

@@ -63,6 +63,28 @@ ServerConfig parseServerConfig(const std::string& text, const std::string& origi
       if (c.sweep_interval.count() < 100)
         s.fail("sweep_interval_ms", "sweep_interval_ms must be at least 100");
     });
+    root.section("web", [&](config::Section& w) {
+      c.web.enabled = true;
+      w.get("listen", c.web.listen_address);
+      w.port("port", c.web.port, true);
+      for (auto [key, out] :
+           {std::pair{"port_file", &c.web.port_file}, std::pair{"users", &c.web.users},
+            std::pair{"assets", &c.web.assets}}) {
+        std::string v;
+        w.get(key, v);
+        *out = v;
+      }
+      w.millis("session_idle_ms", c.web.session_idle);
+      if (c.web.session_idle.count() < 1000)
+        w.fail("session_idle_ms", "session_idle_ms must be at least 1000");
+      w.get("max_connections", c.web.max_connections);
+      if (c.web.max_connections < 1)
+        w.fail("max_connections", "max_connections must be at least 1");
+      boost::system::error_code ec;
+      link::asio::ip::make_address(c.web.listen_address, ec);
+      if (ec)
+        w.fail("listen", "listen \"" + c.web.listen_address + "\" is not an IP address");
+    });
     root.millis("retry_first_ms", c.retry_first);
     if (c.retry_first.count() < 10)
       root.fail("retry_first_ms", "retry_first_ms must be at least 10");

@@ -10,6 +10,7 @@
 #include "common/config/yaml_reader.hpp"
 #include "common/link/tls.hpp"
 #include "host/server/store.hpp"
+#include "host/web/console.hpp"
 
 namespace bodybooth::server {
 
@@ -39,6 +40,7 @@ struct ServerConfig {
   std::chrono::milliseconds retry_max{600000};
   Retention retention;                                // what the store keeps, how long
   std::chrono::milliseconds sweep_interval{3600000};  // how often retention is applied
+  web::WebConfig web;                                 // the operator's console (`web:`)
 };
 
 ServerConfig parseServerConfig(const std::string& yaml, const std::string& origin);

@@ -32,6 +32,32 @@ struct Server::Booth {
   std::string id;
   std::shared_ptr<link::Connection> conn;
   bool storing = false;  // one package at a time: the booth waits for each acknowledgement
+  std::optional<v1::Status> status;  // as the booth last pushed it
+};
+
+// The console's view of the booths: the server's own, on its io thread.
+class Server::ConsoleBooths : public web::Booths {
+ public:
+  explicit ConsoleBooths(Server& s) : s_(s) {}
+  std::vector<std::string> online() override {
+    std::vector<std::string> ids;
+    for (const auto& [id, booth] : s_.booths_)
+      ids.push_back(id);
+    return ids;
+  }
+  std::optional<v1::Status> status(const std::string& id) override {
+    const auto it = s_.booths_.find(id);
+    if (it == s_.booths_.end())
+      return std::nullopt;
+    return it->second->status;
+  }
+  asio::awaitable<v1::ControlReply> request(v1::BoothRequest request,
+                                            std::chrono::seconds limit) override {
+    co_return co_await s_.relay(request, limit);
+  }
+
+ private:
+  Server& s_;
 };
 
 Server::Server(ServerConfig config, ScanStore& store)
@@ -70,9 +96,18 @@ Server::Server(ServerConfig config, ScanStore& store)
     fs::permissions(config_.control_socket, fs::perms::owner_read | fs::perms::owner_write |
                                                 fs::perms::group_read | fs::perms::group_write);
   }
+  if (config_.web.enabled) {
+    console_booths_ = std::make_unique<ConsoleBooths>(*this);
+    console_ =
+        std::make_unique<web::Console>(io_, config_.web, config_.tls, store_, *console_booths_);
+  }
   if (!config_.port_file.empty()) {
     std::ofstream(config_.port_file) << port_ << "\n";
   }
+}
+
+uint16_t Server::webPort() const {
+  return console_ ? console_->port() : 0;
 }
 
 Server::~Server() {
@@ -136,6 +171,8 @@ void Server::run() {
     asio::co_spawn(io_, sweepLoop(), asio::detached);
   if (control_)
     asio::co_spawn(io_, acceptControl(), asio::detached);
+  if (console_)
+    console_->start();
   BB_LOG(server, Info) << "serving booths on " << config_.listen_address << ":" << port_
                        << ", store " << store_.root().string();
   io_.run();
@@ -201,8 +238,10 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
       }
       if (auto old = booths_.find(id); old != booths_.end())
         old->second->conn->close("replaced by a new connection from the same booth");
-      booth = std::make_shared<Booth>(Booth{id, conn});
+      booth = std::make_shared<Booth>(Booth{id, conn, false, std::nullopt});
       booths_[id] = booth;
+      if (console_)
+        console_->boothsChanged();
       conn->setLimits(wire::Limits{});  // scan packages from here on
       v1::Frame welcome;
       welcome.mutable_welcome()->set_host_id(config_.host_id);
@@ -221,6 +260,8 @@ asio::awaitable<void> Server::serve(std::shared_ptr<link::Connection> conn) {
   if (booth) {
     if (auto it = booths_.find(booth->id); it != booths_.end() && it->second == booth)
       booths_.erase(it);
+    if (console_)
+      console_->boothsChanged();
     for (auto& [id, pending] : pending_) {
       if (pending->booth_id == booth->id) {
         pending->extended = false;  // no more frames will come: stop waiting now
@@ -276,6 +317,11 @@ void Server::onFrame(const std::shared_ptr<Booth>& booth, v1::Frame& frame) {
       p.answered->expires_after(kTrackingSilence);
       return;
     }
+    case v1::Frame::kBoothStatus:
+      booth->status = std::move(*frame.mutable_booth_status());
+      if (console_)
+        console_->boothsChanged();
+      return;
     case v1::Frame::kReply:
       if (auto it = pending_.find(frame.reply().request_id()); it != pending_.end()) {
         it->second->reply = frame.reply();
@@ -443,7 +489,8 @@ asio::awaitable<void> Server::serveControl(asio::local::stream_protocol::socket 
   }
 }
 
-asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request) {
+asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request,
+                                                std::optional<std::chrono::seconds> limit) {
   v1::ControlReply reply;
   const auto it = booths_.find(request.booth_id());
   if (it == booths_.end()) {
@@ -456,10 +503,11 @@ asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request)
   frame.mutable_request()->set_request_id(id);
   // A scan takes its countdowns and captures; a tracking run as long as its frames keep
   // coming; anything else is quick.
-  const auto limit = request.request().has_start_scan()       ? std::chrono::seconds(180)
-                     : request.request().has_start_tracking() ? kTrackingSilence
-                                                              : std::chrono::seconds(20);
-  asio::steady_timer answered(io_, limit);
+  if (!limit)
+    limit = request.request().has_start_scan()       ? std::chrono::seconds(180)
+            : request.request().has_start_tracking() ? kTrackingSilence
+                                                     : std::chrono::seconds(20);
+  asio::steady_timer answered(io_, *limit);
   PendingReply pending{request.booth_id(), &answered, std::nullopt, nullptr};
   if (request.request().has_start_tracking()) {
     const auto now = std::chrono::system_clock::now();

@@ -40,6 +40,7 @@ class Server {
   // that cannot be read keeps the running ones and is logged.
   void reload();
   uint16_t port() const { return port_; }
+  uint16_t webPort() const;  // the console's, 0 when it has none
 
  private:
   struct Booth;
@@ -53,7 +54,10 @@ class Server {
   void pause(std::chrono::milliseconds wait);  // a worker's wait, cut short by stop()
   asio::awaitable<void> acceptControl();
   asio::awaitable<void> serveControl(asio::local::stream_protocol::socket socket);
-  asio::awaitable<wire::v1::ControlReply> relay(const wire::v1::BoothRequest& request);
+  // Waits for the booth's reply at most `limit` (by default as long as the request takes).
+  asio::awaitable<wire::v1::ControlReply> relay(const wire::v1::BoothRequest& request,
+                                                std::optional<std::chrono::seconds> limit = {});
+  class ConsoleBooths;
 
   // A booth request relayed from the control socket, waiting for the booth's reply.
   struct PendingReply {
@@ -80,6 +84,9 @@ class Server {
   std::optional<asio::local::stream_protocol::acceptor> control_;
   std::map<uint64_t, PendingReply*> pending_;  // by request id (io thread only)
   uint64_t next_request_ = 0;
+
+  std::unique_ptr<ConsoleBooths> console_booths_;
+  std::unique_ptr<web::Console> console_;  // before io_ goes: its links run on io_
 
   std::vector<std::thread> workers_;
   std::mutex work_mutex_;

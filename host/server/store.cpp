@@ -105,6 +105,8 @@ ScanStore::ScanStore(fs::path root) : root_(std::move(root)) {
       "CREATE TABLE IF NOT EXISTS erased ("
       " scan_id TEXT PRIMARY KEY, booth_id TEXT NOT NULL, erased_unix_ms INTEGER NOT NULL)");
   migrate();
+  exec("CREATE INDEX IF NOT EXISTS scans_by_time ON scans (received_unix_ms, scan_id)");
+  exec("CREATE INDEX IF NOT EXISTS scans_by_booth ON scans (booth_id, received_unix_ms)");
   recover();
 }
 
@@ -243,6 +245,36 @@ std::vector<ScanRecord> ScanStore::list() const {
   std::vector<ScanRecord> out;
   while (q.step()) {
     out.push_back(q.record());
+  }
+  return out;
+}
+
+ScanPage ScanStore::query(const ScanQuery& q) const {
+  // Each filter is either off (its parameter "") or an equality: one statement for all four
+  // combinations, and the received_unix_ms index serves the order.
+  constexpr const char* kWhere = " WHERE (?1 = '' OR booth_id = ?1) AND (?2 = '' OR status = ?2)";
+  std::lock_guard lock(db_mutex_);
+  ScanPage page;
+  Statement count(db_, (std::string("SELECT COUNT(*) FROM scans") + kWhere).c_str());
+  count.bind(1, q.booth_id).bind(2, q.status);
+  if (count.step())
+    page.total = count.integer(0);
+  Statement rows(db_, (std::string("SELECT ") + kColumns + " FROM scans" + kWhere +
+                       " ORDER BY received_unix_ms DESC, scan_id DESC LIMIT ?3 OFFSET ?4")
+                          .c_str());
+  rows.bind(1, q.booth_id).bind(2, q.status).bind(3, int64_t{q.limit}).bind(4, int64_t{q.offset});
+  while (rows.step()) {
+    page.scans.push_back(rows.record());
+  }
+  return page;
+}
+
+std::vector<std::string> ScanStore::boothIds() const {
+  std::lock_guard lock(db_mutex_);
+  Statement q(db_, "SELECT DISTINCT booth_id FROM scans ORDER BY booth_id");
+  std::vector<std::string> out;
+  while (q.step()) {
+    out.push_back(q.text(0));
   }
   return out;
 }

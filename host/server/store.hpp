@@ -42,6 +42,18 @@ struct ScanRecord {
   std::string flags;  // the reconstruction's provenance flags, "; "-separated
 };
 
+// One page of the index, newest first: scans matching every filter that is set.
+struct ScanQuery {
+  std::string booth_id;  // "" = any booth
+  std::string status;    // "" = any status
+  int limit = 50;
+  int offset = 0;
+};
+struct ScanPage {
+  std::vector<ScanRecord> scans;
+  int64_t total = 0;  // how many match, over all pages
+};
+
 enum class PutResult { Stored, AlreadyStored, Erased };  // Erased: erased here, not again
 
 // What a scan store keeps, and for how long (host.yaml `retention`; 0 days = kept).
@@ -75,6 +87,8 @@ class ScanStore {
 
   std::optional<ScanRecord> find(const std::string& scan_id) const;
   std::vector<ScanRecord> list() const;  // oldest first
+  ScanPage query(const ScanQuery& q) const;
+  std::vector<std::string> boothIds() const;  // every booth with a scan in the index, sorted
   // The oldest scan that is "received" or "retrying" and due, now marked "reconstructing";
   // nothing when there is none.
   std::optional<ScanRecord> claimNext();

@@ -29,3 +29,10 @@ if(BODYBOOTH_BUILD_HOST)
     BODYBOOTHD="$<TARGET_FILE:bodyboothd>")
   add_dependencies(link_bench bodyboothd)
 endif()
+
+if(BODYBOOTH_BUILD_HOST)
+  add_executable(console_bench console_bench.cpp)
+  target_link_libraries(console_bench PRIVATE bodybooth_web benchmark::benchmark bodybooth_warnings)
+  target_compile_definitions(console_bench PRIVATE
+    BODYBOOTH_CERTS_SCRIPT="${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs")
+endif()

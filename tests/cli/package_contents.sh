@@ -15,11 +15,14 @@ host=$(ls "$work"/bodybooth-host_*.deb 2> /dev/null | head -1)
 [ -n "$host" ] || fail "no bodybooth-host package"
 dpkg-deb -c "$appliance" > "$work/appliance.txt"
 for f in ./usr/sbin/bodyboothd ./usr/bin/bodybooth-appliance ./usr/lib/systemd/system/bodyboothd.service \
-         ./etc/bodybooth/bodyboothd.yaml; do
+         ./usr/lib/systemd/system/bodybooth-screen.service ./usr/share/bodybooth/screen/index.html \
+         ./usr/share/bodybooth/screen/poses/joint.svg ./etc/bodybooth/bodyboothd.yaml; do
   grep -q " $f\$" "$work/appliance.txt" || fail "$f is not in $(basename "$appliance")"
 done
 dpkg-deb -c "$host" > "$work/host.txt"
 for f in ./usr/bin/bodybooth-host ./usr/bin/bodybooth-certs ./usr/lib/systemd/system/bodybooth-host.service \
+         ./usr/share/bodybooth/web/index.html ./usr/share/bodybooth/web/console.js \
+         ./usr/share/bodybooth/web/vendor/three/build/three.module.js \
          ./etc/bodybooth/host.yaml; do
   grep -q " $f\$" "$work/host.txt" || fail "$f is not in $(basename "$host")"
 done

@@ -8,17 +8,20 @@ import puppeteer from 'puppeteer-core';
 
 const kTypes = { '.html': 'text/html', '.js': 'text/javascript', '.mjs': 'text/javascript',
                  '.css': 'text/css', '.glb': 'model/gltf-binary', '.x3d': 'model/x3d+xml',
-                 '.json': 'application/json', '.png': 'image/png', '.jpg': 'image/jpeg' };
+                 '.json': 'application/json', '.png': 'image/png', '.jpg': 'image/jpeg',
+                 '.svg': 'image/svg+xml' };
 
-// Serves `routes` (URL path → Buffer or string) and every file under each `trees` prefix
+// Serves `routes` (URL path → Buffer, string, or { type, body }) and every file under each `trees` prefix
 // (URL prefix → directory) on 127.0.0.1, a free port. Resolves to { url, close }.
 export async function serve(routes, trees = {}) {
   const server = createServer(async (req, res) => {
     const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
     try {
       if (path in routes) {
-        res.writeHead(200, { 'content-type': kTypes[extname(path)] ?? 'text/html' });
-        res.end(routes[path]);
+        const r = routes[path];
+        const typed = typeof r === 'object' && !Buffer.isBuffer(r);
+        res.writeHead(200, { 'content-type': typed ? r.type : kTypes[extname(path)] ?? 'text/html' });
+        res.end(typed ? r.body : r);
         return;
       }
       for (const [prefix, dir] of Object.entries(trees)) {
@@ -39,11 +42,12 @@ export async function serve(routes, trees = {}) {
   return { url: `http://127.0.0.1:${server.address().port}`, close: () => server.close() };
 }
 
-export function launch() {
+// `args`: more Chromium switches (e.g. the host certificate's key pinned as trusted).
+export function launch(args = []) {
   return puppeteer.launch({
     executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
     headless: true,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-           '--ignore-gpu-blocklist'],
+           '--ignore-gpu-blocklist', ...args],
   });
 }

@@ -27,6 +27,9 @@ TEST(ServerConfigTest, TheShippedFileIsValid) {
   EXPECT_EQ(c.tls.ca, "/etc/bodybooth/pki/ca.crt");
   EXPECT_EQ(c.control_socket, "/run/bodybooth/host.sock");
   EXPECT_EQ(c.workers, 2);
+  EXPECT_TRUE(c.web.enabled);
+  EXPECT_EQ(c.web.port, 7443);
+  EXPECT_EQ(c.web.assets, "");  // the installed pages
 }
 
 TEST(ServerConfigTest, ValuesAreRead) {
@@ -37,6 +40,26 @@ TEST(ServerConfigTest, ValuesAreRead) {
   EXPECT_EQ(c.workers, 3);
   EXPECT_FALSE(c.textured);
   EXPECT_EQ(c.tls.key, "/h.key");
+}
+
+TEST(ServerConfigTest, TheConsoleRunsOnlyWithAWebSection) {
+  EXPECT_FALSE(parseServerConfig(kMinimal, "x").web.enabled);
+  const ServerConfig c =
+      parseServerConfig(kMinimal +
+                            "web: {listen: '::1', port: 0, port_file: /run/web.port, users: /u, "
+                            "assets: /a, session_idle_ms: 60000}\n",
+                        "x");
+  EXPECT_TRUE(c.web.enabled);
+  EXPECT_EQ(c.web.listen_address, "::1");
+  EXPECT_EQ(c.web.port, 0);
+  EXPECT_EQ(c.web.port_file, "/run/web.port");
+  EXPECT_EQ(c.web.users, "/u");
+  EXPECT_EQ(c.web.assets, "/a");
+  EXPECT_EQ(c.web.session_idle, std::chrono::minutes(1));
+  EXPECT_EQ(parseServerConfig(kMinimal + "web: {}\n", "x").web.port, 7443);
+  EXPECT_EQ(error(kMinimal + "web: {listen: anywhere}\n"),
+            "host.yaml:4: listen \"anywhere\" is not an IP address");
+  EXPECT_EQ(error(kMinimal + "web: {prot: 1}\n"), "host.yaml:4: unknown key \"web.prot\"");
 }
 
 TEST(ServerConfigTest, MistakesAreNamedWithTheirLine) {

@@ -1,0 +1,1 @@
+bodybooth_library(bodybooth_static_files SOURCES static_files.cpp)

@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# The operator's console in a real browser against real processes on loopback: the host
+# calibrated from the sample's cube; `bodybooth-host users add` for an operator and an admin
+# (passwords on stdin); `bodybooth-host serve` with its console (`web:`, any free port);
+# bodyboothd on the replay camera (the sample), connected and idle; then Chromium
+# (tests/clients/console_check.mjs) logs in, starts a scan, finds it done, reads its page and
+# erases it. The host's certificate is the only one Chromium is told to trust (its key's
+# SHA-256 pinned). Screenshots in WORKDIR. Every wait is bounded.
+#
+# PART: scans (the booths live, a scan, its page, its erasure) or tuning (the tuning page).
+#
+# Usage: console_browser.sh BODYBOOTH_HOST BODYBOOTHD BODYBOOTH_CERTS SAMPLE_DIR ASSETS_DIR CLIENTS_DIR WORKDIR PART
+set -u
+host=$1 daemon=$2 certs=$3 sample=$4 assets=$5 clients=$6 work=$7 part=$8
+rm -rf "$work" && mkdir -p "$work"
+work=$(cd "$work" && pwd)
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; }
+trap cleanup EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  for f in "$work"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done
+  exit 1
+}
+wait_for() {  # seconds, command...
+  local n=$(($1 * 10)); shift
+  for _ in $(seq 1 "$n"); do "$@" && return 0; sleep 0.1; done
+  return 1
+}
+
+"$certs" ca "$work/pki" > /dev/null && "$certs" host "$work/pki" host-1 > /dev/null &&
+  "$certs" booth "$work/pki" booth-1 > /dev/null || fail "bodybooth-certs"
+"$host" calibrate --cube "$sample/calib/cube_marks.json" --front "$sample/images/cube_front.jpg" \
+  --side "$sample/images/cube_side.jpg" --out "$work/cameras.json" > "$work/calibrate.log" ||
+  fail "calibrate"
+calibration_id=$(sed -n 's/^calibration_id: \([^ ]*\).*/\1/p' "$work/calibrate.log")
+
+cat > "$work/host.yaml" << YAML
+host_id: host-1
+listen: 127.0.0.1
+port: 0
+port_file: $work/host.port
+store_dir: $work/store
+cameras: $work/cameras.json
+tls: {ca: $work/pki/ca.crt, cert: $work/pki/host-1.crt, key: $work/pki/host-1.key}
+control_socket: $work/host.sock
+workers: 1
+web: {listen: 127.0.0.1, port: 0, port_file: $work/web.port, assets: $assets}
+YAML
+mkdir -p "$work/store"
+echo "operator password" | "$host" users add operator-1 --role operator --config "$work/host.yaml" \
+  > "$work/users.log" || fail "users add operator-1"
+echo "admin password" | "$host" users add admin-1 --role admin --config "$work/host.yaml" \
+  >> "$work/users.log" || fail "users add admin-1"
+grep -q "operator password" "$work/store/users" && fail "a password is stored in the clear"
+
+BODYBOOTH_LOG='*=info' "$host" serve --config "$work/host.yaml" > "$work/serve.out" 2> "$work/serve.log" &
+pids+=($!)
+wait_for 20 test -s "$work/web.port" || fail "the server did not start"
+wait_for 20 test -s "$work/host.port" || fail "the server did not start"
+grep -q "^console on https://127.0.0.1:$(cat "$work/web.port")/" "$work/serve.out" ||
+  fail "serve did not say where its console is: $(cat "$work/serve.out")"
+
+cat > "$work/bodyboothd.yaml" << YAML
+appliance_id: booth-1
+calibration_id: "$calibration_id"
+spool_dir: $work/spool
+seal_to: $work/pki/host-1.crt
+cameras: {backend: replay, replay_dir: $sample}
+gpio: {backend: script, presses_ms: []}
+scan: {countdown_ms: 100}
+uplink:
+  host: 127.0.0.1
+  port: $(cat "$work/host.port")
+  ca: $work/pki/ca.crt
+  cert: $work/pki/booth-1.crt
+  key: $work/pki/booth-1.key
+  heartbeat_ms: 500
+YAML
+BODYBOOTH_LOG='*=info' timeout 400 "$daemon" --config "$work/bodyboothd.yaml" \
+  > "$work/booth.out" 2> "$work/booth.log" &
+pids+=($!)
+wait_for 20 sh -c "'$host' booths --control '$work/host.sock' | grep -qx booth-1" ||
+  fail "booth-1 did not connect"
+
+spki=$(openssl x509 -in "$work/pki/host-1.crt" -pubkey -noout | openssl pkey -pubin -outform der |
+  openssl dgst -sha256 -binary | base64)
+node "$clients/console_check.mjs" "https://127.0.0.1:$(cat "$work/web.port")" "$spki" "$work" "$part" \
+  > "$work/browser.out" 2> "$work/browser.log" || { cat "$work/browser.out"; fail "the browser check"; }
+cat "$work/browser.out"
+id=$(sed -n 's/^ok: //p' "$work/browser.out")
+[ -n "$id" ] || fail "the browser check did not finish"
+shots="login booths scans scan"
+if [ "$part" = scans ]; then
+  [ ! -e "$work/store/scans/$id" ] || fail "scan $id is still in the store"
+  grep -q "user admin-1 erased scan $id" "$work/serve.log" || fail "the erasure is not in the host's log"
+else
+  grep -q "parameter set by the host: segmentation.chroma_threshold = 30" "$work/booth.log" ||
+    fail "the booth did not log the applied parameter"
+  shots=tuning
+fi
+for shot in $shots; do
+  [ -s "$work/console_$shot.png" ] || fail "no screenshot of the $shot page"
+done
+echo "console pages checked in Chromium; screenshots in $work"
