@@ -102,13 +102,6 @@ if(NOT CMAKE_CROSSCOMPILING)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/systemd_verify.sh
                    ${PROJECT_SOURCE_DIR}/systemd/bodybooth-screen.service $<TARGET_FILE:bodyboothd>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli-systemd-screen)
-  # The subject's screen in Chromium, following a scripted scan of a real bodyboothd.
-  add_test(NAME browser.subject_screen_walks_through_a_scan
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/screen_browser.sh $<TARGET_FILE:bodyboothd>
-                   ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
-                   ${PROJECT_SOURCE_DIR}/appliance/screen/assets
-                   ${CMAKE_CURRENT_SOURCE_DIR}/clients ${CMAKE_CURRENT_BINARY_DIR}/browser-screen)
-  set_tests_properties(browser.subject_screen_walks_through_a_scan PROPERTIES TIMEOUT 300)
 endif()
 
 # The host's libraries, programs and their tests (-DBODYBOOTH_BUILD_HOST=OFF leaves them out).
@@ -175,6 +168,16 @@ if(BODYBOOTH_BUILD_HOST)
                      ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
                      ${PROJECT_SOURCE_DIR}/tests/data/booth-s1 ${CMAKE_CURRENT_BINARY_DIR}/cli-e2e)
     set_tests_properties(cli.booth_end_to_end PROPERTIES TIMEOUT 600)
+    # The subject's screen in Chromium, following a scripted scan of a real bodyboothd to
+    # the model a real host made of it.
+    add_test(NAME browser.subject_screen_walks_through_a_scan
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/screen_browser.sh
+                     $<TARGET_FILE:bodybooth-host> $<TARGET_FILE:bodyboothd>
+                     ${PROJECT_SOURCE_DIR}/host/app/bodybooth-certs
+                     ${PROJECT_SOURCE_DIR}/tests/data/booth-s1
+                     ${PROJECT_SOURCE_DIR}/appliance/screen/assets
+                     ${CMAKE_CURRENT_SOURCE_DIR}/clients ${CMAKE_CURRENT_BINARY_DIR}/browser-screen)
+    set_tests_properties(browser.subject_screen_walks_through_a_scan PROPERTIES TIMEOUT 300)
     # The operator's console in Chromium against real serve and bodyboothd processes.
     foreach(part scans tuning)
       set(name browser.console_${part})

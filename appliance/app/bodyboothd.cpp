@@ -6,6 +6,7 @@
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
 
+#include <openssl/evp.h>
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -99,8 +100,9 @@ struct Booth {
   std::unique_ptr<uplink::Uplink> link;
   std::function<void(booth::LedPattern)> leds_changed;  // set once by the daemon
   std::unique_ptr<daemon::ObservedPrompter> observed_prompter;
-  daemon::ObservedPrompter::Shown shown;  // set once by the daemon
-  std::string hardware_error;             // why there is no session ("" when there is one)
+  daemon::ObservedPrompter::Shown shown;          // set once by the daemon
+  std::function<void(v1::ScanResult)> on_result;  // set once by the daemon
+  std::string hardware_error;                     // why there is no session ("" when there is one)
 
   // Applies a configuration. The link and the hardware are kept while their settings stay
   // the same (a device is held by one owner at a time); a replay starts its script again;
@@ -112,6 +114,7 @@ struct Booth {
       link.reset();  // stops the old link; the spool keeps what it had not delivered
       if (c.uplink) {
         link = std::make_unique<uplink::Uplink>(*c.uplink, handler);
+        link->onResult(on_result);
         link->start();
       }
     }
@@ -184,6 +187,10 @@ class Daemon {
     b_.leds_changed = [this](booth::LedPattern p) {
       leds_ = p;
       publish(state_);
+    };
+    b_.on_result = [this](v1::ScanResult r) {
+      std::lock_guard lock(result_mutex_);
+      result_ = std::move(r);
     };
     b_.shown = [this](const std::string& phase, const std::string& step,
                       const std::string& reason) {
@@ -457,6 +464,11 @@ class Daemon {
 
   void report(const booth::SessionResult& r) {
     ++scans_;
+    if (r.outcome == booth::Outcome::Spooled) {
+      last_scan_id_ = r.scan_dir.filename().string();
+      if (last_scan_id_.ends_with(uplink::kSealedSuffix))
+        last_scan_id_.resize(last_scan_id_.size() - uplink::kSealedSuffix.size());
+    }
     if (b_.session) {
       pipeline::CaptureImages c = b_.session->lastCapture();
       if (!c.views.empty())
@@ -599,12 +611,46 @@ class Daemon {
   void tickScreen() {
     if (!screen_)
       return;
+    std::optional<v1::ScanResult> result;
+    {
+      std::lock_guard lock(result_mutex_);
+      result.swap(result_);
+    }
+    if (result && result->scan_id() == last_scan_id_ &&
+        (screen_phase_ == "sending" || screen_phase_ == "done")) {
+      showResult(*result);
+      return;
+    }
     if (screen_phase_ == "sending" && uplink::spooledPackages(b_.config.session.spool_dir).empty())
       show({{"phase", "done"},
             {"message", "Your scan has reached the host: your 3D model is being made."}});
     else if ((screen_phase_ == "done" || screen_phase_ == "failed") &&
              Clock::now() - screen_since_ > kResultShown)
       show({{"phase", "idle"}});
+  }
+
+  // What the host made of the subject's scan: a few measurements and the model's preview.
+  void showResult(const v1::ScanResult& r) {
+    if (!r.ok()) {
+      show({{"phase", "failed"}, {"message", "Your 3D model could not be made: " + r.error()}});
+      return;
+    }
+    nlohmann::json m = nlohmann::json::object();
+    for (const auto& [name, mm] : r.measurements_mm())
+      m[name] = std::lround(mm);
+    nlohmann::json state{{"phase", "done"},
+                         {"message", "Your 3D model is ready."},
+                         {"measurements", m},
+                         {"scan", r.scan_id()}};
+    if (!r.preview_png().empty()) {
+      std::string b64(4 * ((r.preview_png().size() + 2) / 3), '\0');
+      const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(b64.data()),
+                                    reinterpret_cast<const unsigned char*>(r.preview_png().data()),
+                                    static_cast<int>(r.preview_png().size()));
+      b64.resize(static_cast<size_t>(n));
+      state["preview"] = "data:image/png;base64," + b64;
+    }
+    show(state);
   }
 
   // The status the host's requests are answered with; pushed to the host when it changed.
@@ -661,6 +707,9 @@ class Daemon {
   std::string last_error_;
   std::string state_ = "idle";
   std::unique_ptr<screen::ScreenServer> screen_;
+  std::mutex result_mutex_;
+  std::optional<v1::ScanResult> result_;  // from the uplink's thread, under result_mutex_
+  std::string last_scan_id_;              // the latest scan spooled
   std::string screen_phase_ = "idle";
   Clock::time_point screen_since_{};
   booth::LedPattern leds_ = booth::LedPattern::Off;

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/link/listener.hpp"
 #include "common/log/log.hpp"
 #include "common/web/static_files.hpp"
 
@@ -42,21 +43,10 @@ struct ScreenServer::Impl : std::enable_shared_from_this<Impl> {
       throw std::runtime_error("screen: listen " + config.listen_address +
                                " is not a loopback address: the subject's screen is served to "
                                "the booth's own display only");
-    const asio::ip::tcp::endpoint endpoint(address, config.port);
-    try {
-      acceptor.open(endpoint.protocol());
-      acceptor.set_option(asio::socket_base::reuse_address(true));
-      acceptor.bind(endpoint);
-      acceptor.listen();
-    } catch (const boost::system::system_error& e) {
-      throw std::runtime_error("screen: cannot listen on " + config.listen_address + ":" +
-                               std::to_string(config.port) + ": " + e.code().message());
-    }
+    link::listen(acceptor, address, config.port, config.port_file, "screen");
     if (!fs::is_regular_file(assets / "index.html")) {
       BB_LOG(screen, Warning) << "screen: no page in " << assets.string() << " (screen.assets)";
     }
-    if (!config.port_file.empty())
-      std::ofstream(config.port_file) << acceptor.local_endpoint().port() << "\n";
   }
 
   asio::awaitable<void> accept() {

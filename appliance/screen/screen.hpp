@@ -25,7 +25,8 @@ struct ScreenConfig {
 // What the subject is shown, as the page reads it (JSON object text, see screen.js):
 //   {"phase": "idle" | "pose" | "capturing" | "processing" | "sending" | "done" | "failed",
 //    "step": "tpose" | "joint" | "arms_side", "reason": why a step is taken again,
-//    "countdown_ms": …, "message": …, "scan": …}
+//    "countdown_ms": …, "message": …, "scan": …, and once the host has made the model,
+//    "measurements": {"stature", "chest", "waist", "hip": mm}, "preview": a data: URL}
 class ScreenServer {
  public:
   // Binds the port (throws naming the address and why not); serves on its own thread.

@@ -89,6 +89,7 @@ struct Uplink::Impl {
   asio::ip::tcp::socket* connecting = nullptr;  // closed by stop() while connecting
   bool welcomed = false;
   std::optional<v1::Status> status;  // the latest setStatus(), io thread only
+  std::function<void(v1::ScanResult)> on_result;
   std::string acked, rejected, reject_reason, deferred;
   std::chrono::milliseconds defer_wait{0};  // the host's retry_after_ms of the last deferral
   // The wait before a package is sent again after the host deferred it or the link was lost
@@ -212,6 +213,10 @@ void Uplink::Impl::onFrame(v1::Frame& frame) {
       note(frame.defer().reason());
       break;
     case v1::Frame::kHeartbeat:
+      return;
+    case v1::Frame::kScanResult:
+      if (on_result)
+        on_result(std::move(*frame.mutable_scan_result()));
       return;
     case v1::Frame::kRequest: {
       if (!handler) {
@@ -389,6 +394,10 @@ void Uplink::stop() {
 
 void Uplink::wake() {
   asio::post(impl_->io, [this] { impl_->wake_sender.cancel(); });
+}
+
+void Uplink::onResult(std::function<void(v1::ScanResult)> handler) {
+  impl_->on_result = std::move(handler);
 }
 
 void Uplink::setStatus(v1::Status status) {

@@ -75,6 +75,9 @@ class Uplink {
   // The booth's status as the host should see it: sent now when connected, and again after
   // every reconnection (the host's console shows it live). Thread-safe.
   void setStatus(wire::v1::Status status);
+  // Called, on the uplink's thread, with each result the host sends back (the subject's
+  // screen shows it). Set before start().
+  void onResult(std::function<void(wire::v1::ScanResult)> handler);
   UplinkStats stats() const;
 
  private:

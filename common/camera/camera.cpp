@@ -187,4 +187,9 @@ std::string readCalibrationId(const std::filesystem::path& path) {
   return calibrationIdFromJson(readCameraFile(path), path.string());
 }
 
+std::filesystem::path marksImagePath(const std::filesystem::path& camera_file,
+                                     const std::string& camera) {
+  return camera_file.parent_path() / (camera_file.stem().string() + "_" + camera + "_marks.jpg");
+}
+
 }  // namespace bodybooth::camera

@@ -58,4 +58,9 @@ std::map<std::string, Camera> readCameras(const std::filesystem::path& path);
 std::string calibrationIdFromJson(std::string_view text, std::string_view origin);
 std::string readCalibrationId(const std::filesystem::path& path);
 
+// Where `bodybooth-host calibrate` puts a camera's cube image with its found marks drawn,
+// beside the camera file: cameras.json → cameras_front_marks.jpg.
+std::filesystem::path marksImagePath(const std::filesystem::path& camera_file,
+                                     const std::string& camera);
+
 }  // namespace bodybooth::camera

@@ -1,3 +1,3 @@
 bodybooth_library(bodybooth_link
-  SOURCES tls.cpp connection.cpp
+  SOURCES tls.cpp connection.cpp listener.cpp
   DEPS bodybooth_wire bodybooth::asio)

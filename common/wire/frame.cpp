@@ -95,6 +95,8 @@ std::string_view kindOf(const v1::Frame& frame) {
       return "tracked frame";
     case v1::Frame::kBoothStatus:
       return "booth status";
+    case v1::Frame::kScanResult:
+      return "scan result";
     case v1::Frame::BODY_NOT_SET:
       break;
   }

@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/camera/camera.hpp"
+#include "common/image/image_file.hpp"
 #include "common/scan/scan_dir.hpp"
 #include "common/sys/memory.hpp"
 #include "host/calib/calibrate.hpp"
@@ -431,6 +433,11 @@ int main(int argc, char** argv) {
       for (const auto& c : cameras)
         report(c);
       scan::writeFileAtomic(out, calib::camerasJson(cameras));
+      // Each cube image with its marks, for the console's calibration page.
+      for (const auto& [c, image] : {std::pair{&cameras[0], front}, std::pair{&cameras[1], side}}) {
+        const fs::path marks = camera::marksImagePath(out, c->camera);
+        scan::writeJpeg(marks, calib::drawMarks(image::readImage(image), *c));
+      }
       std::printf(
           "cameras written to %s\ncalibration_id: %s (set it in each booth's "
           "bodyboothd.yaml)\n",

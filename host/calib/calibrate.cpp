@@ -2,9 +2,11 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "common/image/image_file.hpp"
 
@@ -200,7 +202,7 @@ CameraCalibration calibrateCamera(const std::string& camera,
   cv::projectPoints(object, rvec, tvec, kcv, cal.distortion, projected);
   for (size_t i = 0; i < marks.size(); ++i) {
     cal.residuals.push_back({marks[i].mark->id, marks[i].mark->name, pixels[i].x - projected[i].x,
-                             pixels[i].y - projected[i].y});
+                             pixels[i].y - projected[i].y, pixels[i]});
   }
   // Cross-check: OpenCV from its own linear start (DLT, decomposed), principal point free.
   const DltResult dlt = directLinearTransform(world, pixels);
@@ -260,7 +262,12 @@ std::string camerasJson(const std::vector<CameraCalibration>& cameras) {
     j["k1_fitted"] = c.k1_significant;
     json residuals = json::array();
     for (const MarkResidual& r : c.residuals) {
-      residuals.push_back({{"id", r.id}, {"name", r.name}, {"du", r.du}, {"dv", r.dv}});
+      residuals.push_back({{"id", r.id},
+                           {"name", r.name},
+                           {"du", r.du},
+                           {"dv", r.dv},
+                           {"u", r.observed.x},
+                           {"v", r.observed.y}});
     }
     j["residuals_px"] = residuals;
     j["linear_stage"] = {{"method",
@@ -279,6 +286,44 @@ std::string camerasJson(const std::vector<CameraCalibration>& cameras) {
   }
   out["cameras"] = cams;
   return out.dump(2) + "\n";
+}
+
+cv::Mat drawMarks(const cv::Mat& image, const CameraCalibration& c) {
+  constexpr double kResidualScale = 100.0;
+  constexpr double kGoodPx = 0.5;
+  constexpr double kZoom = 2.0;
+  // The cube's part of the image, with as much again around the marks, so they can be read.
+  cv::Rect2d box;
+  for (const MarkResidual& r : c.residuals) {
+    const cv::Rect2d at(r.observed, cv::Size2d(1, 1));
+    box = box.area() == 0 ? at : (box | at);
+  }
+  box = cv::Rect2d(box.x - box.width / 2, box.y - box.height / 2, 2 * box.width, 2 * box.height);
+  cv::Rect crop = cv::Rect(box) & cv::Rect(0, 0, image.cols, image.rows);
+  if (crop.area() == 0)
+    crop = cv::Rect(0, 0, image.cols, image.rows);
+  cv::Mat out;
+  cv::resize(image(crop), out, {}, kZoom, kZoom, cv::INTER_CUBIC);
+  const cv::Point2d origin(crop.tl());
+  const double scale = std::max(1.0, out.cols / 960.0);  // lines and text readable when shrunk
+  const int thick = static_cast<int>(std::lround(2 * scale));
+  for (const MarkResidual& r : c.residuals) {
+    const cv::Scalar colour =
+        std::hypot(r.du, r.dv) < kGoodPx ? cv::Scalar(60, 200, 60) : cv::Scalar(40, 40, 230);
+    const cv::Point2d at = (r.observed - origin) * kZoom;
+    cv::circle(out, at, static_cast<int>(8 * scale), colour, thick, cv::LINE_AA);
+    cv::line(out, at, at + cv::Point2d(r.du, r.dv) * kResidualScale * kZoom, colour, thick,
+             cv::LINE_AA);
+    cv::putText(out, r.name, at + cv::Point2d(10 * scale, -10 * scale), cv::FONT_HERSHEY_SIMPLEX,
+                0.45 * scale, colour, std::max(1, thick / 2), cv::LINE_AA);
+  }
+  char caption[128];
+  std::snprintf(caption, sizeof caption, "%s camera: %zu marks, RMS %.3f px (residuals x100)",
+                c.camera.c_str(), c.residuals.size(), c.rms_px);
+  cv::putText(out, caption, {static_cast<int>(12 * scale), static_cast<int>(30 * scale)},
+              cv::FONT_HERSHEY_SIMPLEX, 0.7 * scale, cv::Scalar(255, 255, 255), std::max(1, thick),
+              cv::LINE_AA);
+  return out;
 }
 
 }  // namespace bodybooth::calib

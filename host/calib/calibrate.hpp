@@ -33,6 +33,7 @@ struct MarkResidual {
   std::string name;
   double du = 0.0;  // px, observed − reprojected
   double dv = 0.0;
+  cv::Point2d observed;  // px, where the mark was found
 };
 
 struct CameraCalibration {
@@ -60,6 +61,11 @@ CameraCalibration calibrateCamera(const std::string& camera,
 // Detects, identifies and calibrates from one image of the cube; errors name the image.
 CameraCalibration calibrateFromImage(const Cube& cube, const std::string& camera,
                                      const std::filesystem::path& image_path);
+
+// The cube's part of the image (twice the marks' extent, enlarged 2×) with each found mark
+// circled and named, and its residual drawn 100 times as long (green under 0.5 px, red
+// above), with the camera's RMS: what the console's calibration page shows.
+cv::Mat drawMarks(const cv::Mat& image, const CameraCalibration& calibration);
 
 // The camera file: schema "bodybooth.cameras/1", per camera K, distortion, R, t, P, image
 // size, centre, per-mark residuals and RMS, and the cross-check.

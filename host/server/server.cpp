@@ -8,8 +8,10 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "common/link/framed.hpp"
+#include "common/link/listener.hpp"
 #include "common/log/log.hpp"
 #include "common/scan/manifest.hpp"
 #include "common/seal/seal.hpp"
@@ -71,18 +73,9 @@ Server::Server(ServerConfig config, ScanStore& store)
     cameras_ = camera::readCameras(config_.cameras);
     calibration_id_ = camera::readCalibrationId(config_.cameras);
   }
-  const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config_.listen_address),
-                                         config_.port);
-  try {
-    acceptor_.open(endpoint.protocol());
-    acceptor_.set_option(asio::socket_base::reuse_address(true));
-    acceptor_.bind(endpoint);
-    acceptor_.listen();
-  } catch (const boost::system::system_error& e) {
-    throw std::runtime_error("cannot listen on " + config_.listen_address + ":" +
-                             std::to_string(config_.port) + ": " + e.code().message());
-  }
-  port_ = acceptor_.local_endpoint().port();
+  // (Its port file is written last, once everything is ready.)
+  port_ = link::listen(acceptor_, asio::ip::make_address(config_.listen_address), config_.port, {},
+                       "booth link");
   if (!config_.control_socket.empty()) {
     std::error_code ignored;
     fs::remove(config_.control_socket, ignored);  // left by a server that was killed
@@ -98,6 +91,7 @@ Server::Server(ServerConfig config, ScanStore& store)
   }
   if (config_.web.enabled) {
     console_booths_ = std::make_unique<ConsoleBooths>(*this);
+    config_.web.cameras = config_.cameras;
     console_ =
         std::make_unique<web::Console>(io_, config_.web, config_.tls, store_, *console_booths_);
   }
@@ -555,6 +549,42 @@ asio::awaitable<v1::ControlReply> Server::relay(const v1::BoothRequest& request,
   co_return reply;
 }
 
+// The booth that sent a scan is told what became of it (its subject's screen shows it), if
+// it is connected: a few measurements and the model's front preview, or the failure.
+void Server::tellBooth(const std::string& booth_id, const std::string& scan_id,
+                       const pipeline::ScanReport& report) {
+  constexpr size_t kMaxPreview = 1u << 20;
+  v1::Frame frame;
+  v1::ScanResult& out = *frame.mutable_scan_result();
+  out.set_scan_id(scan_id);
+  out.set_ok(report.ok);
+  out.set_error(report.error);
+  const fs::path dir = store_.dirOf(scan_id);
+  if (report.ok) {
+    try {
+      std::ifstream in(dir / "measurements.json");
+      const nlohmann::json m = nlohmann::json::parse(in);
+      auto& mm = *out.mutable_measurements_mm();
+      if (m["lengths_mm"].contains("stature"))
+        mm["stature"] = m["lengths_mm"]["stature"].get<double>();
+      for (const char* girth : {"chest", "waist", "hip"}) {
+        if (m["girths_mm"].contains(girth))
+          mm[girth] = m["girths_mm"][girth]["value"].get<double>();
+      }
+    } catch (const std::exception& e) {
+      BB_LOG(server, Warning) << "scan " << scan_id << ": measurements for the booth: " << e.what();
+    }
+    std::ifstream png(dir / "preview_model_front.png", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(png)), {});
+    if (bytes.size() <= kMaxPreview)
+      out.set_preview_png(std::move(bytes));
+  }
+  asio::post(io_, [this, booth_id, frame = std::move(frame)] {
+    if (auto it = booths_.find(booth_id); it != booths_.end())
+      it->second->conn->send(frame);
+  });
+}
+
 void Server::pause(std::chrono::milliseconds wait) {
   std::unique_lock lock(work_mutex_);
   work_ready_.wait_for(lock, wait, [&] { return stopping_.load(); });
@@ -630,6 +660,8 @@ void Server::reconstructLoop() {
     for (const std::string& f : r.flags) {
       BB_LOG(server, Warning) << "scan " << next->scan_id << " flagged: " << f;
     }
+    if (!r.transient)
+      tellBooth(next->booth_id, next->scan_id, r);
     if (r.ok) {
       BB_LOG(server, Info) << "scan " << next->scan_id << " reconstructed in " << r.seconds
                            << " s: " << store_.dirOf(next->scan_id).string() << "/model.wrl";

@@ -18,6 +18,7 @@
 
 #include "common/camera/camera.hpp"
 #include "common/link/connection.hpp"
+#include "host/pipeline/reconstruct_scan.hpp"
 #include "host/server/config.hpp"
 #include "host/server/store.hpp"
 #include "host/server/tracking_log.hpp"
@@ -51,6 +52,8 @@ class Server {
   void onFrame(const std::shared_ptr<Booth>& booth, wire::v1::Frame& frame);
   asio::awaitable<void> store(std::shared_ptr<Booth> booth, wire::v1::ScanPackage package);
   void reconstructLoop();
+  void tellBooth(const std::string& booth_id, const std::string& scan_id,
+                 const pipeline::ScanReport& report);
   void pause(std::chrono::milliseconds wait);  // a worker's wait, cut short by stop()
   asio::awaitable<void> acceptControl();
   asio::awaitable<void> serveControl(asio::local::stream_protocol::socket socket);

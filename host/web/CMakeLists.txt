@@ -1,6 +1,6 @@
 bodybooth_library(bodybooth_web
   SOURCES password.cpp users.cpp console.cpp
-  DEPS bodybooth_store bodybooth_static_files bodybooth_link bodybooth_wire bodybooth_log bodybooth_config nlohmann_json::nlohmann_json
+  DEPS bodybooth_store bodybooth_static_files bodybooth_camera bodybooth_link bodybooth_wire bodybooth_log bodybooth_config nlohmann_json::nlohmann_json
        OpenSSL::Crypto)
 
 # The pages, staged in the build tree (${PROJECT_BINARY_DIR}/web: `web.assets` for a console

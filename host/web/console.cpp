@@ -21,6 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <variant>
 
+#include "common/camera/camera.hpp"
+#include "common/link/listener.hpp"
 #include "common/log/log.hpp"
 #include "common/web/static_files.hpp"
 #include "host/web/password.hpp"
@@ -209,23 +211,12 @@ struct Console::Impl : std::enable_shared_from_this<Impl> {
       throw std::runtime_error("web console: " + tls.cert.string() + " / " + tls.key.string() +
                                ": " + e.code().message());
     }
-    const asio::ip::tcp::endpoint endpoint(asio::ip::make_address(config.listen_address),
-                                           config.port);
-    try {
-      acceptor.open(endpoint.protocol());
-      acceptor.set_option(asio::socket_base::reuse_address(true));
-      acceptor.bind(endpoint);
-      acceptor.listen();
-    } catch (const boost::system::system_error& e) {
-      throw std::runtime_error("web console: cannot listen on " + config.listen_address + ":" +
-                               std::to_string(config.port) + ": " + e.code().message());
-    }
+    link::listen(acceptor, asio::ip::make_address(config.listen_address), config.port,
+                 config.port_file, "web console");
     if (!fs::is_regular_file(assets / "index.html")) {
       BB_LOG(web, Warning) << "web console: no pages in " << assets.string()
                            << " (web.assets); the API is served";
     }
-    if (!config.port_file.empty())
-      std::ofstream(config.port_file) << acceptor.local_endpoint().port() << "\n";
   }
 
   asio::awaitable<void> accept() {
@@ -530,6 +521,21 @@ struct Console::Impl : std::enable_shared_from_this<Impl> {
         co_return co_await relay(std::move(b), std::chrono::seconds(20));
       }
     }
+    if (n == 1 && path[0] == "calibration" && m == http::verb::get)
+      co_return co_await calibration();
+    if (n == 3 && path[0] == "calibration" && path[1] == "marks" && m == http::verb::get) {
+      const auto file = co_await offload([&]() -> std::optional<fs::path> {
+        const json cams = readJsonFile(config.cameras);
+        if (!cams.is_object() || !cams.contains("cameras") || !cams["cameras"].contains(path[2]))
+          return std::nullopt;
+        const fs::path marks = camera::marksImagePath(config.cameras, path[2]);
+        return fs::is_regular_file(marks) ? std::optional(marks) : std::nullopt;
+      });
+      if (!file)
+        co_return error(http::status::not_found, "no marks image of camera " + path[2] +
+                                                     " beside " + config.cameras.string());
+      co_return sendFile(*file, false);
+    }
     if (n >= 1 && path[0] == "scans") {
       if (n == 1 && m == http::verb::get)
         co_return co_await listScans(query);
@@ -616,6 +622,39 @@ struct Console::Impl : std::enable_shared_from_this<Impl> {
     if (!r.ok())
       co_return jsonResponse(http::status::unprocessable_entity,
                              json{{"error", r.message()}, {"booth_id", id}});
+    co_return jsonResponse(http::status::ok, out);
+  }
+
+  // The server's camera file: per camera its RMS, focal length, the OpenCV cross-check and
+  // every mark's residual, and whether its marks image is there.
+  asio::awaitable<Response> calibration() {
+    const json out = co_await offload([&] {
+      json cams = readJsonFile(config.cameras);
+      if (!cams.is_object() || !cams.contains("cameras"))
+        return json(nullptr);
+      json list = json::object();
+      for (auto& [name, c] : cams["cameras"].items()) {
+        list[name] = json{
+            {"rms_px", c.value("rms_px", 0.0)},
+            {"f_px", c["K"][0][0]},
+            {"image_size", c["image_size"]},
+            {"centre_world", c["centre_world"]},
+            {"opencv_check", c["opencv_check"]},
+            {"residuals_px", c["residuals_px"]},
+            {"marks_image", fs::is_regular_file(camera::marksImagePath(config.cameras, name))}};
+      }
+      std::string id;
+      try {
+        id = camera::readCalibrationId(config.cameras);
+      } catch (const std::exception&) {
+        id.clear();  // shown without one
+      }
+      return json{{"file", config.cameras.string()}, {"calibration_id", id}, {"cameras", list}};
+    });
+    if (out.is_null())
+      co_return error(http::status::not_found,
+                      "no camera file at " + config.cameras.string() +
+                          " (bodybooth-host calibrate writes it; host.yaml `cameras`)");
     co_return jsonResponse(http::status::ok, out);
   }
 

@@ -41,6 +41,7 @@ struct WebConfig {
   std::filesystem::path port_file;  // the bound port is written here when set
   std::filesystem::path users;      // the users file (users.hpp); "" = <store_dir>/users
   std::filesystem::path assets;     // the pages; "" = the installed ones
+  std::filesystem::path cameras;    // the server's camera file (not in `web:`: the server's own)
   std::chrono::milliseconds session_idle{30 * 60 * 1000};
   int max_connections = 64;  // browsers' connections open at once (more are closed at once)
   bool operator==(const WebConfig&) const = default;

@@ -19,40 +19,16 @@ work=$(cd "$work" && pwd)
 server_pid=""
 cleanup() { [ -n "$server_pid" ] && kill "$server_pid" 2> /dev/null; }
 trap cleanup EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$work"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done
-  exit 1
-}
+. "$(dirname "$0")/lib.sh"
 say() { echo "== $*"; }
-wait_for() {  # seconds, command...
-  local n=$(($1 * 10)); shift
-  for _ in $(seq 1 "$n"); do "$@" && return 0; sleep 0.1; done
-  return 1
-}
 
 say "certificates (bodybooth-certs): a CA, the host, booth-1"
-"$certs" ca "$work/pki" > /dev/null && "$certs" host "$work/pki" host-1 > /dev/null &&
-  "$certs" booth "$work/pki" booth-1 > /dev/null || fail "bodybooth-certs"
+make_pki "$certs"
 
 say "calibrating the host from the cube images"
-"$host" calibrate --cube "$sample/calib/cube_marks.json" --front "$sample/images/cube_front.jpg" \
-  --side "$sample/images/cube_side.jpg" --out "$work/cameras.json" > "$work/calibrate.log" ||
-  fail "calibrate"
-calibration_id=$(sed -n 's/^calibration_id: \([^ ]*\).*/\1/p' "$work/calibrate.log")
-[ -n "$calibration_id" ] || fail "calibrate printed no calibration_id"
+calibrate_sample "$host" "$sample"
 
-cat > "$work/host.yaml" << YAML
-host_id: host-1
-listen: 127.0.0.1
-port: 0
-port_file: $work/host.port
-store_dir: $work/store
-cameras: $work/cameras.json
-tls: {ca: $work/pki/ca.crt, cert: $work/pki/host-1.crt, key: $work/pki/host-1.key}
-control_socket: $work/host.sock
-workers: 1
-YAML
+host_yaml "control_socket: $work/host.sock"
 say "starting the host server"
 BODYBOOTH_LOG='*=info' "$host" serve --config "$work/host.yaml" > "$work/serve.out" 2> "$work/serve.log" &
 server_pid=$!
@@ -68,13 +44,7 @@ seal_to: $work/pki/host-1.crt
 cameras: {backend: replay, replay_dir: $sample}
 gpio: {backend: script, presses_ms: [$1]}
 scan: {countdown_ms: 100}
-uplink:
-  host: 127.0.0.1
-  port: $port
-  ca: $work/pki/ca.crt
-  cert: $work/pki/booth-1.crt
-  key: $work/pki/booth-1.key
-  heartbeat_ms: 500
+$(uplink_yaml)
 exit_after_scans: $2
 YAML
 }

@@ -17,36 +17,12 @@ work=$(cd "$work" && pwd)
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; }
 trap cleanup EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  for f in "$work"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done
-  exit 1
-}
-wait_for() {  # seconds, command...
-  local n=$(($1 * 10)); shift
-  for _ in $(seq 1 "$n"); do "$@" && return 0; sleep 0.1; done
-  return 1
-}
+. "$(dirname "$0")/lib.sh"
 
-"$certs" ca "$work/pki" > /dev/null && "$certs" host "$work/pki" host-1 > /dev/null &&
-  "$certs" booth "$work/pki" booth-1 > /dev/null || fail "bodybooth-certs"
-"$host" calibrate --cube "$sample/calib/cube_marks.json" --front "$sample/images/cube_front.jpg" \
-  --side "$sample/images/cube_side.jpg" --out "$work/cameras.json" > "$work/calibrate.log" ||
-  fail "calibrate"
-calibration_id=$(sed -n 's/^calibration_id: \([^ ]*\).*/\1/p' "$work/calibrate.log")
-
-cat > "$work/host.yaml" << YAML
-host_id: host-1
-listen: 127.0.0.1
-port: 0
-port_file: $work/host.port
-store_dir: $work/store
-cameras: $work/cameras.json
-tls: {ca: $work/pki/ca.crt, cert: $work/pki/host-1.crt, key: $work/pki/host-1.key}
-control_socket: $work/host.sock
-workers: 1
-web: {listen: 127.0.0.1, port: 0, port_file: $work/web.port, assets: $assets}
-YAML
+make_pki "$certs"
+calibrate_sample "$host" "$sample"
+host_yaml "control_socket: $work/host.sock
+web: {listen: 127.0.0.1, port: 0, port_file: $work/web.port, assets: $assets}"
 mkdir -p "$work/store"
 echo "operator password" | "$host" users add operator-1 --role operator --config "$work/host.yaml" \
   > "$work/users.log" || fail "users add operator-1"
@@ -56,8 +32,8 @@ grep -q "operator password" "$work/store/users" && fail "a password is stored in
 
 BODYBOOTH_LOG='*=info' "$host" serve --config "$work/host.yaml" > "$work/serve.out" 2> "$work/serve.log" &
 pids+=($!)
-wait_for 20 test -s "$work/web.port" || fail "the server did not start"
 wait_for 20 test -s "$work/host.port" || fail "the server did not start"
+wait_for 20 grep -q "^console on " "$work/serve.out" || fail "the server did not start its console"
 grep -q "^console on https://127.0.0.1:$(cat "$work/web.port")/" "$work/serve.out" ||
   fail "serve did not say where its console is: $(cat "$work/serve.out")"
 
@@ -69,13 +45,7 @@ seal_to: $work/pki/host-1.crt
 cameras: {backend: replay, replay_dir: $sample}
 gpio: {backend: script, presses_ms: []}
 scan: {countdown_ms: 100}
-uplink:
-  host: 127.0.0.1
-  port: $(cat "$work/host.port")
-  ca: $work/pki/ca.crt
-  cert: $work/pki/booth-1.crt
-  key: $work/pki/booth-1.key
-  heartbeat_ms: 500
+$(uplink_yaml)
 YAML
 BODYBOOTH_LOG='*=info' timeout 400 "$daemon" --config "$work/bodyboothd.yaml" \
   > "$work/booth.out" 2> "$work/booth.log" &
@@ -90,7 +60,7 @@ node "$clients/console_check.mjs" "https://127.0.0.1:$(cat "$work/web.port")" "$
 cat "$work/browser.out"
 id=$(sed -n 's/^ok: //p' "$work/browser.out")
 [ -n "$id" ] || fail "the browser check did not finish"
-shots="login booths scans scan"
+shots="login booths scans scan calibration"
 if [ "$part" = scans ]; then
   [ ! -e "$work/store/scans/$id" ] || fail "scan $id is still in the store"
   grep -q "user admin-1 erased scan $id" "$work/serve.log" || fail "the erasure is not in the host's log"

@@ -58,7 +58,7 @@ try {
     new MutationObserver(note).observe(document.querySelector('#view'), { subtree: true, childList: true, characterData: true });
   });
   const started = Date.now();
-  await page.click('tr[data-booth="booth-1"] button');
+  await page.$eval('tr[data-booth="booth-1"] button', (b) => b.click());
   await page.waitForFunction(() => /booth-1: /.test(document.querySelector('#booth-result')?.textContent ?? '') &&
     !/scanning/.test(document.querySelector('#booth-result').textContent), { timeout: 200000 });
   const result = await page.$eval('#booth-result', (e) => ({ cls: e.className, text: e.textContent }));
@@ -141,6 +141,16 @@ try {
   if (!/chroma_threshold must be in/.test(refusal)) fail(`the refusal does not say why: ${refusal}`);
   console.log(`tuning: chroma_threshold ${running} → 30 previewed (a different overlay) and applied (the booth reports ${reached}); 500 refused: "${refusal.replace(/.*refused: /, '')}"`);
   } else {
+
+  // Calibration: both cameras, every mark's residual, the cube images with the marks found.
+  await page.goto(`${url}/#/calibration`, { waitUntil: 'networkidle0' });
+  await page.waitForFunction(() => document.querySelector('#view-title')?.textContent === 'Calibration', { timeout: 10000 });
+  await page.waitForFunction(() => [...document.images].length === 2 && [...document.images].every((i) => i.complete && i.naturalWidth > 0), { timeout: 15000 });
+  const cams = await page.$$eval('section[data-camera]', (ss) => ss.map((s) => ({
+    name: s.dataset.camera, marks: s.querySelectorAll('.residuals tbody tr').length, rms: s.querySelector('p').textContent })));
+  if (cams.length !== 2 || cams.some((c) => c.marks !== 24)) fail(`calibration page: ${JSON.stringify(cams)}`);
+  await page.screenshot({ path: `${out}/console_calibration.png`, fullPage: true });
+  console.log(`calibration page: ${cams.map((c) => `${c.name} ${c.marks} marks`).join(', ')}; ${cams[0].rms.split(';')[0]}`);
 
   // A viewer or operator sees no erase button; an admin erases the scan.
   await page.goto(`${url}/#/scans/${id}`, { waitUntil: 'networkidle0' });

@@ -1,6 +1,7 @@
 // The subject's screen in Chromium, against a running bodyboothd whose scripted button press
 // starts a scan on the replay camera: the page walks through the three poses (each drawn,
-// with its countdown), then processing and the result, pushed by the daemon as they happen.
+// with its countdown), then processing and the result — the host's preview of the model and
+// a few measurements, sent back to the booth — pushed by the daemon as they happen.
 // A screenshot of each pose is kept in OUT_DIR. Then the page alone, fed by a stand-in
 // stream, shows a failed pose check's reason in plain words and the retry. Bounded waits.
 //
@@ -43,6 +44,13 @@ try {
     console.log(`${step}: "${shown.title}", ${shown.pose}, countdown ${shown.countdown}`);
   }
   await page.waitForFunction(() => document.body.dataset.phase === 'done', { timeout: 60000, polling: 'mutation' });
+  // The host made the model and sent the booth its preview and a few measurements.
+  await page.waitForFunction(() => document.querySelector('#pose').src.startsWith('data:image/png') &&
+    !document.querySelector('#pose').hidden, { timeout: 60000 });
+  await page.waitForFunction(() => document.querySelector('#pose').complete && document.querySelector('#pose').naturalWidth > 0, { timeout: 10000 });
+  const told = await page.$eval('#detail', (e) => e.textContent);
+  if (!/Height 1[5-9]\d\.\d cm/.test(told) || !/Chest/.test(told)) fail(`the result's measurements: "${told}"`);
+  console.log(`result from the host: "${told}"`);
   await page.screenshot({ path: `${out}/screen_done.png` });
   const phases = await page.evaluate(() => window.phases);
   const expect = ['pose:tpose', 'capturing:tpose', 'pose:joint', 'capturing:joint', 'pose:arms_side',

@@ -71,6 +71,17 @@ function render(s) {
     case 'done':
       $('title').textContent = 'Done — thank you!';
       $('detail').textContent = s.message || 'Your scan is saved; your 3D model is being made.';
+      if (s.preview) { // what the host made of it
+        pose.hidden = false;
+        pose.src = s.preview;
+        pose.alt = 'Your 3D model, seen from the front camera';
+      }
+      if (s.measurements) {
+        const names = { stature: 'Height', chest: 'Chest', waist: 'Waist', hip: 'Hips' };
+        const shown = Object.entries(names).filter(([k]) => k in s.measurements)
+          .map(([k, label]) => `${label} ${(s.measurements[k] / 10).toFixed(1)} cm`);
+        if (shown.length) $('detail').textContent = `${s.message} ${shown.join(' · ')}`;
+      }
       break;
     case 'failed':
       $('title').textContent = 'That did not work, sorry.';

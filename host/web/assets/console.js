@@ -1,5 +1,5 @@
 // The operator's console: one page, its views chosen by the address's #fragment
-// (#/booths, #/scans, #/scans/ID, #/tuning/BOOTH), everything from the JSON API under /api/v1
+// (#/booths, #/scans, #/scans/ID, #/tuning/BOOTH, #/calibration), everything from the JSON API under /api/v1
 // (docs/console.md). No inline script or style: the Content-Security-Policy forbids both.
 
 const api = '/api/v1';
@@ -89,14 +89,21 @@ function boothRows(booths) {
       : '')));
 }
 
+// Only the rows that changed are replaced: a control being pressed or focused stays.
 function renderBooths(booths) {
   const body = $('booth-rows');
   if (!body) return;
-  // Kept where it was across an update: the control that had the keyboard's focus.
   const focused = document.activeElement && document.activeElement.dataset.action;
-  body.replaceChildren(...boothRows(booths));
+  const old = new Map([...body.children].map((r) => [r.dataset.booth, r]));
+  const rows = boothRows(booths).map((row, i) => {
+    row.dataset.shown = JSON.stringify(booths[i]);
+    const was = old.get(row.dataset.booth);
+    return was && was.dataset.shown === row.dataset.shown ? was : row;
+  });
+  if (rows.length !== body.children.length || rows.some((r, i) => body.children[i] !== r))
+    body.replaceChildren(...rows);
   $('no-booths').hidden = booths.length > 0;
-  if (focused) {
+  if (focused && document.activeElement === document.body) {
     const again = body.querySelector(`[data-action="${CSS.escape(focused)}"]`);
     if (again) again.focus();
   }
@@ -373,6 +380,34 @@ async function showTuning(id) {
   preview('', '');
 }
 
+// Calibration: each camera's fit to the cube (RMS, focal length, OpenCV's own as a check),
+// its image with the marks found, and every mark's residual, the worst first.
+async function showCalibration() {
+  const c = await call('GET', '/calibration');
+  const parts = [el('p', { class: 'muted' }, `Camera file ${c.file}`, el('br'), `calibration_id ${c.calibration_id}`)];
+  for (const [name, cam] of Object.entries(c.cameras)) {
+    const rows = [...cam.residuals_px]
+      .map((r) => ({ ...r, d: Math.hypot(r.du, r.dv) }))
+      .sort((a, b) => b.d - a.d)
+      .map((r) => el('tr', {},
+        el('th', { scope: 'row', text: r.name }),
+        el('td', { text: r.du.toFixed(3) }), el('td', { text: r.dv.toFixed(3) }),
+        el('td', { class: r.d >= 0.5 ? 'error' : 'ok', text: r.d.toFixed(3) })));
+    parts.push(el('section', { 'data-camera': name, 'aria-labelledby': `cam-${name}` },
+      el('h2', { id: `cam-${name}`, text: `${name} camera` }),
+      el('p', {}, `RMS ${cam.rms_px.toFixed(3)} px over ${cam.residuals_px.length} marks; f ${cam.f_px.toFixed(1)} px, image ${cam.image_size.join(' × ')}; OpenCV's own: f ${cam.opencv_check.f_px.toFixed(1)} px, RMS ${cam.opencv_check.rms_px.toFixed(3)} px`),
+      cam.marks_image
+        ? el('figure', {}, el('img', { src: `${api}/calibration/marks/${encodeURIComponent(name)}`, alt: `The cube seen by the ${name} camera, each found mark circled and named, its residual drawn 100 times as long` }),
+          el('figcaption', { text: 'Marks found; residuals ×100 (green under 0.5 px)' }))
+        : notice('No marks image beside the camera file (bodybooth-host calibrate writes one).'),
+      el('table', { class: 'residuals' },
+        el('caption', { class: 'muted', text: `Residuals (px), the worst first` }),
+        el('thead', {}, el('tr', {}, ...['Mark', 'du', 'dv', '|d|'].map((h) => el('th', { scope: 'col', text: h })))),
+        el('tbody', {}, rows))));
+  }
+  setView('Calibration', ...parts);
+}
+
 async function route() {
   if (events) { events.close(); events = null; }
   if (!session) return;
@@ -380,7 +415,8 @@ async function route() {
   const [path, query] = hash.slice(1).split('?');
   const parts = path.split('/').filter(Boolean);
   try {
-    if (parts[0] === 'tuning' && parts[1]) await showTuning(decodeURIComponent(parts[1]));
+    if (parts[0] === 'calibration') await showCalibration();
+    else if (parts[0] === 'tuning' && parts[1]) await showTuning(decodeURIComponent(parts[1]));
     else if (parts[0] === 'scans' && parts[1]) await showScan(decodeURIComponent(parts[1]));
     else if (parts[0] === 'scans') await showScans(new URLSearchParams(query || ''));
     else await showBooths();

@@ -121,6 +121,12 @@ class ConsoleTest : public ::testing::Test {
     c.port = 0;
     c.assets = dir_ / "assets";
     c.session_idle = 60s;
+    c.cameras = dir_ / "cameras.json";
+    std::ofstream(c.cameras) << R"({"schema": "bodybooth.cameras/1", "cameras": {"front": {
+        "rms_px": 0.065, "K": [[988.5, 0, 639.5], [0, 988.5, 479.5], [0, 0, 1]],
+        "image_size": [1280, 960], "centre_world": [0, -3.2, 1.3],
+        "opencv_check": {"f_px": 976.7, "rms_px": 0.061},
+        "residuals_px": [{"id": 0, "name": "A_r0c0", "du": -0.03, "dv": 0.01, "u": 500, "v": 400}]}}})";
     console_ = std::make_unique<Console>(
         io_, c,
         link::TlsFiles{
@@ -214,6 +220,8 @@ TEST_F(ConsoleTest, EveryApiRouteWithoutASessionIsRefused401) {
            {http::verb::get, "/api/v1/booths"},
            {http::verb::get, "/api/v1/booths/booth-1"},
            {http::verb::get, "/api/v1/events"},
+           {http::verb::get, "/api/v1/calibration"},
+           {http::verb::get, "/api/v1/calibration/marks/front"},
            {http::verb::post, "/api/v1/booths/booth-1/preview"},
            {http::verb::get, "/api/v1/scans"},
            {http::verb::get, "/api/v1/scans/" + id},
@@ -490,6 +498,29 @@ TEST_F(ConsoleTest, TheBoothsAreFollowedLiveOverServerSentEventsUntilTheSessionE
   boost::system::error_code ec;
   asio::read_until(s, asio::dynamic_buffer(in), "\n\n", ec);  // the stream ends with it
   EXPECT_TRUE(ec) << "still streaming after the logout: " << in;
+}
+
+TEST_F(ConsoleTest, TheCalibrationShowsEachCamerasResidualsAndItsMarksImage) {
+  const Login viewer = login("viewer-1", "viewer-1's password");
+  Reply r = call(http::verb::get, "/api/v1/calibration", "", &viewer);
+  ASSERT_EQ(r.status, 200u) << r.raw.body();
+  const json cal = r.body();
+  EXPECT_EQ(cal["cameras"]["front"]["f_px"], 988.5);
+  EXPECT_EQ(cal["cameras"]["front"]["residuals_px"][0]["name"], "A_r0c0");
+  EXPECT_EQ(cal["cameras"]["front"]["marks_image"], false);
+  EXPECT_EQ(call(http::verb::get, "/api/v1/calibration/marks/front", "", &viewer).status, 404u);
+  std::ofstream(dir_ / "cameras_front_marks.jpg") << "jpeg";
+  r = call(http::verb::get, "/api/v1/calibration/marks/front", "", &viewer);
+  EXPECT_EQ(r.status, 200u);
+  EXPECT_EQ(r.raw.body(), "jpeg");
+  EXPECT_EQ(call(http::verb::get, "/api/v1/calibration", "", &viewer)
+                .body()["cameras"]["front"]["marks_image"],
+            true);
+  for (const char* other : {"side", "..%2fusers", "front%2f..%2f..%2fstore%2fusers"})
+    EXPECT_EQ(call(http::verb::get, std::string("/api/v1/calibration/marks/") + other, "", &viewer)
+                  .status,
+              404u)
+        << other;
 }
 
 TEST_F(ConsoleTest, ARemovedUsersSessionEndsAtItsNextRequest) {
