@@ -584,14 +584,14 @@ struct Console::Impl : std::enable_shared_from_this<Impl> {
       r.set(http::field::retry_after, std::to_string(seconds));
       co_return r;
     }
+    // Copied before the check: the users may be read again meanwhile. An unknown name costs
+    // as long as a wrong password.
     const auto& known = currentUsers();
     const auto it = known.find(name);
-    // An unknown name costs as long as a wrong password.
-    static const std::string kDecoy = hashPassword("decoy");
-    const std::string hash = it == known.end() ? kDecoy : it->second.hash;
-    const Role role = it == known.end() ? Role::Viewer : it->second.role;
-    const bool ok =
-        co_await offload([&] { return verifyPassword(password, hash); }) && it != known.end();
+    const bool exists = it != known.end();
+    const std::string hash = exists ? it->second.hash : decoy_hash;
+    const Role role = exists ? it->second.role : Role::Viewer;
+    const bool ok = co_await offload([&] { return verifyPassword(password, hash); }) && exists;
     if (!ok) {
       throttle.failed(by_address, Clock::now());
       throttle.failed(by_user, Clock::now());
@@ -915,6 +915,7 @@ struct Console::Impl : std::enable_shared_from_this<Impl> {
   asio::thread_pool work{2};
   fs::path users_file, assets;
   std::map<std::string, User> users;
+  const std::string decoy_hash = hashPassword("no such user");  // checked for unknown names
   int64_t users_stamp = -2;  // the users file's mtime and size when read (-1: absent)
   std::map<std::string, Session> sessions;  // by token
   Throttle throttle;
