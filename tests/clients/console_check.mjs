@@ -128,8 +128,7 @@ try {
   const after = await page.$eval('#preview figure[data-view="front"] img', (i) => i.src);
   if (after === before) fail('the preview did not change with chroma_threshold 30');
   await page.screenshot({ path: `${out}/console_tuning.png`, fullPage: true });
-  const applyButton = `${chroma}`; // the row's Apply button is found from the input
-  await page.$eval(applyButton, (e) => e.closest('tr').querySelector('button').click());
+  await page.$eval(chroma, (e) => e.closest('tr').querySelector('button').click()); // its Apply
   await page.waitForFunction((sel) => /applied/.test(document.querySelector(sel).closest('tr').textContent), { timeout: 20000 }, chroma);
   const reached = await page.evaluate(async () => (await (await fetch('/api/v1/booths/booth-1')).json()).vision['segmentation.chroma_threshold']);
   if (reached !== 30) fail(`the booth's chroma_threshold after Apply: ${reached}`);

@@ -65,14 +65,14 @@ try {
   // A pose check that failed: the page says why, in the words the booth gives, and the retry.
   const html = await readFile(new URL('../../appliance/screen/assets/index.html', import.meta.url));
   const reason = 'the left upper arm is 31° below horizontal (stretch both arms out horizontally)';
-  const stub = await serve({
+  const feed = await serve({
     '/': html,
     '/events': { type: 'text/event-stream',
       body: `event: state\ndata: ${JSON.stringify({ phase: 'pose', step: 'tpose', reason, countdown_ms: 3000 })}\n\n` },
   }, { '/': new URL('../../appliance/screen/assets/', import.meta.url).pathname });
   const again = await browser.newPage();
   await again.setViewport({ width: 1280, height: 800 });
-  await again.goto(`${stub.url}/`, { waitUntil: 'domcontentloaded' });
+  await again.goto(`${feed.url}/`, { waitUntil: 'domcontentloaded' });
   await again.waitForFunction(() => !document.querySelector('#again').hidden, { timeout: 10000 });
   const said = await again.$eval('#again', (e) => e.textContent);
   if (said !== `Once more: ${reason}`) fail(`the retry says "${said}"`);
@@ -80,7 +80,7 @@ try {
   if (retitled !== 'Stretch your arms out') fail(`the retry's title: "${retitled}"`);
   await again.screenshot({ path: `${out}/screen_retry.png` });
   console.log(`retry: "${said}"`);
-  stub.close();
+  feed.close();
   if (problems.length) fail(problems.join('; '));
   console.log('ok');
 } finally {
